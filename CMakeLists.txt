@@ -1,0 +1,40 @@
+cmake_minimum_required(VERSION 3.22)
+project(vild VERSION 0.1.0 LANGUAGES CXX)
+
+if(CMAKE_SOURCE_DIR STREQUAL PROJECT_SOURCE_DIR)
+  set(VILD_STANDALONE ON)
+else()
+  set(VILD_STANDALONE OFF)
+endif()
+
+option(VILD_BUILD_TESTS "Build the GoogleTest suite" ${VILD_STANDALONE})
+option(VILD_BUILD_CLI "Build the vild command-line tool" ${VILD_STANDALONE})
+option(VILD_WARNINGS_AS_ERRORS "Treat warnings in vild's own targets as errors" OFF)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
+include(VildWarnings)
+
+# Dependencies: Debian 12 packages only (scripts/setup.sh installs them). Imported targets carry their
+# include directories as SYSTEM, so their headers never raise our warnings.
+find_package(Threads REQUIRED)
+find_package(mujoco 2.2.2 REQUIRED)
+find_package(box2d 2.4.1 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json REQUIRED)
+
+add_subdirectory(src)
+if(VILD_BUILD_CLI)
+  add_subdirectory(tools)
+endif()
+if(VILD_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,27 @@
+# --- vild_env: the environment layer (MuJoCo, Box2D, no LibTorch) ---
+file(GLOB VILD_MJCF_ASSETS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/assets/mujoco/*.xml)
+set(VILD_EMBEDDED_CC ${CMAKE_CURRENT_BINARY_DIR}/embedded_assets.cc)
+string(REPLACE ";" "," VILD_MJCF_ASSET_LIST "${VILD_MJCF_ASSETS}")  # a list survives the command line
+add_custom_command(
+  OUTPUT ${VILD_EMBEDDED_CC}
+  COMMAND ${CMAKE_COMMAND} -DOUTPUT=${VILD_EMBEDDED_CC} -DFILES=${VILD_MJCF_ASSET_LIST}
+          -P ${PROJECT_SOURCE_DIR}/cmake/EmbedFiles.cmake
+  DEPENDS ${VILD_MJCF_ASSETS} ${PROJECT_SOURCE_DIR}/cmake/EmbedFiles.cmake
+  COMMENT "Embedding MJCF assets"
+  VERBATIM)
+
+add_library(vild_env
+  env/env.cc
+  env/vec_env.cc
+  env/thread_pool.cc
+  env/registry.cc
+  envs/classic/pendulum.cc
+  envs/box2d/lunar_lander.cc
+  envs/mujoco/assets.cc
+  envs/mujoco/legacy_inertia.cc
+  envs/mujoco/mujoco_env.cc
+  envs/mujoco/tasks.cc
+  ${VILD_EMBEDDED_CC})
+target_include_directories(vild_env PUBLIC ${PROJECT_SOURCE_DIR}/include)
+target_link_libraries(vild_env PUBLIC mujoco::mujoco box2d::box2d Threads::Threads)
+vild_set_warnings(vild_env)

@@ -1,0 +1,18 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# The gym reference models (parity tests only; production code never loads them).
+set(VILD_GYM_ASSETS_DIR "${PROJECT_SOURCE_DIR}/../shared/reference/gym_mujoco_assets"
+    CACHE PATH "Folder with the original gym 0.10.5 MJCF files, for the parity tests")
+
+# One binary for the env layer (no LibTorch): tests mirror src/.
+file(GLOB_RECURSE VILD_ENV_TEST_SOURCES CONFIGURE_DEPENDS
+     ${CMAKE_CURRENT_SOURCE_DIR}/envs/mujoco/parity_util.cc
+     ${CMAKE_CURRENT_SOURCE_DIR}/core/*_test.cc
+     ${CMAKE_CURRENT_SOURCE_DIR}/env/*_test.cc
+     ${CMAKE_CURRENT_SOURCE_DIR}/envs/*_test.cc)
+add_executable(vild_env_tests ${VILD_ENV_TEST_SOURCES})
+target_link_libraries(vild_env_tests PRIVATE vild_env GTest::gtest GTest::gtest_main)
+target_compile_definitions(vild_env_tests PRIVATE VILD_GYM_ASSETS_DIR="${VILD_GYM_ASSETS_DIR}")
+vild_set_warnings(vild_env_tests)
+gtest_discover_tests(vild_env_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS env)

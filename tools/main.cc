@@ -1,0 +1,25 @@
+// vild: command-line front end. The only place that parses argv or prints usage.
+#include <exception>
+#include <iostream>
+
+#include <CLI/CLI.hpp>
+
+#include "commands.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"vild: imitation learning from demonstrations of diverse quality (VILD, ICML 2020)"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "vild 0.1.0");
+  vild::cli::AddEnvsCommand(app);
+  vild::cli::AddDemoCommand(app);
+  vild::cli::AddBenchCommand(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const std::exception& e) {
+    std::cerr << "vild: error: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}
