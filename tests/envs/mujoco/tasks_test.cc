@@ -121,7 +121,7 @@ TEST(TerminationTest, HalfCheetahNeverTerminates) {
 // The lower bound 0.2 is physically out of reach (the torso sphere has radius 0.25); the upper one is not.
 TEST(TerminationTest, AntHealthyZAtMost1p0) {
   EXPECT_FALSE(TerminatesFrom("Ant-v2", {{2, 0.75}}));
-  EXPECT_FALSE(TerminatesFrom("Ant-v2", {{2, 0.99}}));  // falls to ~0.98 in one step
+  EXPECT_FALSE(TerminatesFrom("Ant-v2", {{2, 0.95}}));  // the ankle limits lift it to ~0.97 in one step
   EXPECT_TRUE(TerminatesFrom("Ant-v2", {{2, 1.05}}));
   EXPECT_TRUE(TerminatesFrom("Ant-v2", {{2, 1.5}}));
 }
