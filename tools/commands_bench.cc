@@ -47,36 +47,98 @@ std::vector<double> RandomActions(const EnvSpec& spec, int count, Rng& rng) {
   return a;
 }
 
-// One env, random actions: time of Env::Step and, for MuJoCo tasks, of frame_skip × mj_step from the very same
-// state (a copy of mjData), alternating which runs first. Returns {env µs/step, raw µs/step}.
-std::pair<double, double> SingleEnvRound(Env& env, const std::vector<double>& actions, int steps, uint64_t seed) {
-  auto* mj = dynamic_cast<MujocoEnv*>(&env);
-  mjData* raw = mj ? mj_makeData(mj->model()) : nullptr;
+// The physics state an episode starts from, so that raw mj_step can replay the env's exact trajectory.
+struct EpisodeStart {
+  int step;  // env step index at which this episode starts
+  std::vector<double> qpos, qvel, warmstart;
+};
+
+// Records where the episodes of a random-action run start (an untimed pass that also warms up).
+std::vector<EpisodeStart> RecordEpisodeStarts(MujocoEnv& env, const std::vector<double>& actions, int steps,
+                                              uint64_t seed) {
+  std::vector<EpisodeStart> starts;
+  const mjModel* m = env.model();
+  const mjData* d = env.data();
+  auto record = [&](int t) {
+    starts.push_back({t, std::vector<double>(d->qpos, d->qpos + m->nq), std::vector<double>(d->qvel, d->qvel + m->nv),
+                      std::vector<double>(d->qacc_warmstart, d->qacc_warmstart + m->nv)});
+  };
   std::vector<double> obs(env.obs_dim());
   env.Reset(Span<double>(obs), seed);
-  double env_s = 0.0, raw_s = 0.0;
-  const int act_dim = env.act_dim();
+  record(0);
   for (int t = 0; t < steps; ++t) {
-    const double* a = actions.data() + static_cast<size_t>(t) * act_dim;
-    auto time_raw = [&] {
-      mj_copyData(raw, mj->model(), mj->data());
-      std::copy(a, a + act_dim, raw->ctrl);
-      const auto t0 = Clock::now();
-      for (int k = 0; k < mj->task().frame_skip; ++k) mj_step(mj->model(), raw);
-      raw_s += Seconds(t0, Clock::now());
-    };
-    if (raw && t % 2 == 0) time_raw();
-    const auto t0 = Clock::now();
-    const StepResult r = env.Step(Span<const double>(a, act_dim), Span<double>(obs));
-    env_s += Seconds(t0, Clock::now());
-    if (raw && t % 2 == 1) {
-      // Raw physics from the pre-step state is not available any more: time it from the new state instead.
-      time_raw();
+    const StepResult r = env.Step(Span<const double>(actions.data() + static_cast<size_t>(t) * m->nu, m->nu),
+                                  Span<double>(obs));
+    if (r.terminated || r.truncated) {
+      env.Reset(Span<double>(obs));
+      record(t + 1);
     }
-    if (r.terminated || r.truncated) env.Reset(Span<double>(obs));
   }
-  if (raw) mj_deleteData(raw);
-  return {1e6 * env_s / steps, raw ? 1e6 * raw_s / steps : 0.0};
+  return starts;
+}
+
+struct PairedTiming {
+  double env_us = 0.0;  // mean Env::Step time over the pass
+  double raw_us = 0.0;  // mean frame_skip x mj_step time over the same trajectory (0: not a MuJoCo env)
+  std::vector<double> chunk_ratios;  // env/raw per chunk of steps
+};
+
+// Env::Step and, for MuJoCo tasks, raw frame_skip x mj_step along the very same trajectory (same episode
+// starts, same actions), interleaved in chunks of `chunk` steps with alternating order, so that the machine's
+// speed swings hit both alike.
+PairedTiming PairedRollout(Env& env, mjData* raw, const std::vector<double>& actions, int steps, uint64_t seed,
+                           const std::vector<EpisodeStart>& starts, int chunk) {
+  auto* mj = dynamic_cast<MujocoEnv*>(&env);
+  const mjModel* m = mj ? mj->model() : nullptr;
+  std::vector<double> obs(env.obs_dim());
+  const int act_dim = env.act_dim();
+  env.Reset(Span<double>(obs), seed);
+  int env_t = 0, raw_t = 0;
+  size_t next_start = 0;
+  double env_total = 0.0, raw_total = 0.0;
+  PairedTiming out;
+  auto run_env = [&](int n) {
+    double sec = 0.0;
+    for (int k = 0; k < n; ++k, ++env_t) {
+      const auto t0 = Clock::now();
+      const StepResult r = env.Step(Span<const double>(actions.data() + static_cast<size_t>(env_t) * act_dim, act_dim),
+                                    Span<double>(obs));
+      sec += Seconds(t0, Clock::now());
+      if (r.terminated || r.truncated) env.Reset(Span<double>(obs));
+    }
+    return sec;
+  };
+  auto run_raw = [&](int n) {
+    double sec = 0.0;
+    for (int k = 0; k < n; ++k, ++raw_t) {
+      if (next_start < starts.size() && starts[next_start].step == raw_t) {
+        const EpisodeStart& st = starts[next_start++];
+        mj_resetData(m, raw);
+        std::copy(st.qpos.begin(), st.qpos.end(), raw->qpos);
+        std::copy(st.qvel.begin(), st.qvel.end(), raw->qvel);
+        std::copy(st.warmstart.begin(), st.warmstart.end(), raw->qacc_warmstart);
+      }
+      std::copy(actions.begin() + static_cast<size_t>(raw_t) * act_dim,
+                actions.begin() + static_cast<size_t>(raw_t + 1) * act_dim, raw->ctrl);
+      const auto t0 = Clock::now();
+      for (int f = 0; f < mj->task().frame_skip; ++f) mj_step(m, raw);
+      sec += Seconds(t0, Clock::now());
+    }
+    return sec;
+  };
+  for (int c = 0; env_t < steps; ++c) {
+    const int n = std::min(chunk, steps - env_t);
+    double e = 0.0, p = 0.0;
+    if (mj && c % 2 == 1) p = run_raw(n);
+    e = run_env(n);
+    if (mj && c % 2 == 0) p = run_raw(n);
+    env_total += e;
+    raw_total += p;
+    if (mj) out.chunk_ratios.push_back(e / p);
+  }
+  out.env_us = 1e6 * env_total / steps;
+  out.raw_us = mj ? 1e6 * raw_total / steps : 0.0;
+  return out;
 }
 
 // VecEnv throughput in env steps per second.
@@ -101,6 +163,7 @@ void RunBenchEnv(const BenchArgs& args) {
               "inertia %s, %u hardware threads\n",
               args.steps, args.rounds, args.num_envs, args.threads, args.inertia.c_str(),
               std::thread::hardware_concurrency());
+  std::printf("ratio = median over 50-step chunks of env time / raw physics time on the same trajectory\n");
   std::printf("%-26s %12s %12s %8s %14s %14s %14s\n", "env", "env us/step", "raw us/step", "ratio",
               "1-env steps/s", "sync-vec st/s", "thread-vec st/s");
   for (const std::string& id : ids) {
@@ -110,22 +173,27 @@ void RunBenchEnv(const BenchArgs& args) {
     SyncVecEnv sync(id, args.num_envs, args.seed, options);
     ThreadPoolVecEnv threaded(id, args.num_envs, args.seed, args.threads, options);
     const std::vector<double> vec_actions = RandomActions(env->spec(), args.num_envs * 256, rng);
-    std::vector<double> env_us, raw_us, sync_sps, thread_sps;
-    SingleEnvRound(*env, actions, std::min(args.steps, 500), args.seed);  // warm-up
+    std::vector<double> env_us, raw_us, ratios, sync_sps, thread_sps;
+    auto* mj = dynamic_cast<MujocoEnv*>(env.get());
+    const std::vector<EpisodeStart> starts =
+        mj ? RecordEpisodeStarts(*mj, actions, args.steps, args.seed) : std::vector<EpisodeStart>{};
+    // One mjData for all raw rounds, warmed like the env's own (fresh pages would be charged to the physics).
+    std::unique_ptr<mjData, decltype(&mj_deleteData)> raw(mj ? mj_makeData(mj->model()) : nullptr, mj_deleteData);
     for (int r = 0; r < args.rounds; ++r) {
-      const auto single = SingleEnvRound(*env, actions, args.steps, args.seed + r);
-      env_us.push_back(single.first);
-      raw_us.push_back(single.second);
+      const PairedTiming t = PairedRollout(*env, raw.get(), actions, args.steps, args.seed, starts, 50);
+      env_us.push_back(t.env_us);
+      raw_us.push_back(t.raw_us);
+      ratios.insert(ratios.end(), t.chunk_ratios.begin(), t.chunk_ratios.end());
       sync_sps.push_back(VecEnvRound(sync, vec_actions, args.steps));
       thread_sps.push_back(VecEnvRound(threaded, vec_actions, args.steps));
     }
     const double e = Median(env_us), p = Median(raw_us);
-    char ratio[16] = "-", raw[16] = "-";
+    char ratio[16] = "-", raw_text[16] = "-";
     if (p > 0) {
-      std::snprintf(ratio, sizeof(ratio), "%.3f", e / p);
-      std::snprintf(raw, sizeof(raw), "%.2f", p);
+      std::snprintf(ratio, sizeof(ratio), "%.3f", Median(ratios));
+      std::snprintf(raw_text, sizeof(raw_text), "%.2f", p);
     }
-    std::printf("%-26s %12.2f %12s %8s %14.0f %14.0f %14.0f\n", id.c_str(), e, raw, ratio, 1e6 / e,
+    std::printf("%-26s %12.2f %12s %8s %14.0f %14.0f %14.0f\n", id.c_str(), e, raw_text, ratio, 1e6 / e,
                 Median(sync_sps), Median(thread_sps));
     std::fflush(stdout);
   }

@@ -85,12 +85,15 @@ TEST_P(TaskFactsTest, ResetNoiseStaysInRangeAndFillsIt) {
   }
 }
 
-TEST_P(TaskFactsTest, ResetQuaternionIsUnit) {
-  auto env = Make();
-  if (env->model()->jnt_type[0] != mjJNT_FREE) GTEST_SKIP() << "no free joint";
-  env->Reset(std::optional<uint64_t>(3));
-  const double* q = env->data()->qpos + 3;
-  EXPECT_NEAR(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3], 1.0, 1e-12);
+// Noise is added to all four quaternion entries; mj_forward renormalises them in place (§1.2).
+TEST(ResetTest, AntAndHumanoidFreeJointQuaternionIsUnitAfterNoise) {
+  for (const char* id : {"Ant-v2", "Humanoid-v2"}) {
+    auto env = MakeEnv(id);
+    env->Reset(std::optional<uint64_t>(3));
+    const double* q = static_cast<MujocoEnv*>(env.get())->data()->qpos + 3;
+    EXPECT_NEAR(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3], 1.0, 1e-12) << id;
+    EXPECT_NE(q[1], 0.0) << id;  // the noise did reach the quaternion
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Tasks, TaskFactsTest, testing::ValuesIn(kFacts),
