@@ -29,6 +29,8 @@ find_package(mujoco 2.2.2 REQUIRED)
 find_package(box2d 2.4.1 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
+find_package(Torch REQUIRED)
+find_package(yaml-cpp REQUIRED)
 
 add_subdirectory(src)
 if(VILD_BUILD_CLI)

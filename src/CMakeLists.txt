@@ -25,3 +25,19 @@ add_library(vild_env
 target_include_directories(vild_env PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(vild_env PUBLIC mujoco::mujoco box2d::box2d Threads::Threads)
 vild_set_warnings(vild_env)
+
+# --- vild_learn: networks and RL (LibTorch). Torch's headers are heavy: one precompiled header for all. ---
+add_library(vild_learn
+  nn/mlp.cc
+  nn/policies.cc
+  rl/gae.cc
+  rl/on_policy.cc
+  rl/ppo.cc
+  rl/trpo.cc
+  rl/replay_buffer.cc
+  rl/sac.cc)
+target_include_directories(vild_learn PUBLIC ${PROJECT_SOURCE_DIR}/include)
+target_include_directories(vild_learn SYSTEM PUBLIC ${TORCH_INCLUDE_DIRS})
+target_link_libraries(vild_learn PUBLIC vild_env ${TORCH_LIBRARIES})
+target_precompile_headers(vild_learn PUBLIC <torch/torch.h>)
+vild_set_warnings(vild_learn)

@@ -1,0 +1,44 @@
+#pragma once
+// Multi-layer perceptron as every network of the paper uses it: 2 x 100 hidden units, tanh or relu,
+// output layer initialised to PyTorch's default scaled by 0.1 with zero bias (vild_method.md §2.3).
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <torch/torch.h>
+
+namespace vild::nn {
+
+enum class Activation { kTanh, kRelu };
+
+// Parses "tanh" / "relu"; throws std::invalid_argument naming the value.
+Activation ParseActivation(const std::string& name);
+
+struct MlpOptions {
+  int64_t in = 0;
+  int64_t out = 0;  // 0: no output layer (a trunk for networks with several heads)
+  std::vector<int64_t> hidden = {100, 100};
+  Activation activation = Activation::kTanh;
+  double output_scale = 0.1;  // output weights x scale, bias 0; 1.0 keeps PyTorch's default init
+};
+
+class MlpImpl : public torch::nn::Module {
+ public:
+  explicit MlpImpl(const MlpOptions& options);
+  torch::Tensor forward(torch::Tensor x);  // (B, in) -> (B, out)
+  // Hidden features only (B, hidden.back()), for networks with several heads.
+  torch::Tensor Features(torch::Tensor x);
+  const MlpOptions& options() const { return options_; }
+
+ private:
+  MlpOptions options_;
+  torch::nn::ModuleList hidden_;
+  torch::nn::Linear output_{nullptr};
+};
+TORCH_MODULE(Mlp);
+
+// Scales a freshly initialised Linear layer's weight by `scale` and zeroes its bias.
+void ScaleOutputLayer(torch::nn::Linear& layer, double scale);
+
+}  // namespace vild::nn

@@ -1,0 +1,52 @@
+#pragma once
+// On-policy batches (TRPO, PPO): collected from one env until at least `min_steps` steps and an episode end,
+// as the reference code's `big_batch_size` rule.
+
+#include <cstdint>
+#include <functional>
+#include <vector>
+
+#include <torch/torch.h>
+
+#include "vild/env/env.h"
+#include "vild/nn/policies.h"
+
+namespace vild::rl {
+
+// Replaces the env reward by a learned one: (obs, action, next_obs) -> (B) rewards.
+using RewardFn = std::function<torch::Tensor(const torch::Tensor& obs, const torch::Tensor& action,
+                                             const torch::Tensor& next_obs)>;
+
+struct OnPolicyBatch {
+  torch::Tensor obs;       // (T, obs_dim) f32
+  torch::Tensor actions;   // (T, act_dim) f32, the policy's samples in its own [-1, 1] units (unsquashed)
+  torch::Tensor rewards;   // (T) f32: env rewards, or the reward hook's
+  torch::Tensor next_obs;  // (T, obs_dim) f32: s_{t+1}; the final observation where an episode ended
+  std::vector<uint8_t> terminated;  // (T)
+  std::vector<uint8_t> truncated;   // (T)
+  std::vector<double> episode_returns;  // true env returns of the episodes that ended in this batch
+  std::vector<int64_t> episode_lengths;
+  int64_t size() const { return obs.size(0); }
+};
+
+// Collects steps with `policy` on `env` (which must be mid-episode or freshly reset: `obs` holds its
+// observation). Actions are scaled by the action bound before the env sees them (the reference code's
+// wrapper: the agent acts in [-1, 1]).
+class OnPolicyCollector {
+ public:
+  OnPolicyCollector(Env& env, uint64_t seed);
+  OnPolicyBatch Collect(nn::GaussianPolicyImpl& policy, int64_t min_steps, at::Generator& gen);
+  int64_t total_steps() const { return total_steps_; }
+
+ private:
+  Env& env_;
+  std::vector<double> obs_;
+  std::vector<double> scaled_action_;
+  double episode_return_ = 0.0;
+  int64_t total_steps_ = 0;
+};
+
+// 1 - Var(returns - values) / Var(returns): SB3's explained_variance.
+double ExplainedVariance(const torch::Tensor& values, const torch::Tensor& returns);
+
+}  // namespace vild::rl

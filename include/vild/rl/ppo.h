@@ -1,0 +1,69 @@
+#pragma once
+// PPO as the VILD reference code runs it (vild_method.md §2.3): full-batch epochs (up to 80), one Adam step of
+// the policy (clipped surrogate - entropy bonus) and one of the separate value net per epoch, early stop once
+// the KL estimate of the step exceeds 1.5 x target_kl (the step that crosses it is kept).
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <torch/torch.h>
+
+#include "vild/env/env.h"
+#include "vild/nn/policies.h"
+#include "vild/rl/on_policy.h"
+
+namespace vild::rl {
+
+struct PpoConfig {
+  double gamma = 0.99;             // discount
+  double gae_lambda = 0.97;        // GAE lambda
+  int64_t min_batch_steps = 1000;  // a batch has at least this many steps and ends at an episode end
+  double clip = 0.2;               // ratio clip epsilon
+  int max_epochs = 80;             // full-batch epochs per iteration
+  double target_kl = 0.01;         // early stop when mean(log pi_old - log pi) > 1.5 x target_kl
+  double entropy_coef = 1e-4;      // loss -= coef x entropy
+  double policy_lr = 3e-4;
+  double value_lr = 3e-4;
+  std::vector<int64_t> hidden = {100, 100};
+  std::string activation = "relu";  // the reference code's PPO activation
+  double log_std_init = 0.0;
+  bool timeout_as_terminal = false;  // true: time-limit ends do not bootstrap (the reference code)
+  void Validate() const;             // throws std::invalid_argument naming the field and value
+};
+
+struct PpoMetrics {
+  double policy_loss = 0.0;   // clipped surrogate loss of the last epoch
+  double value_loss = 0.0;    // MSE of the last epoch
+  double approx_kl = 0.0;     // mean(log pi_old - log pi) after the last step
+  double clip_fraction = 0.0;  // fraction of ratios outside [1 - clip, 1 + clip] in the last epoch
+  double entropy = 0.0;
+  double explained_variance = 0.0;
+  int epochs = 0;             // epochs run before the KL stop
+  double std_mean = 0.0;
+};
+
+class Ppo {
+ public:
+  Ppo(const EnvSpec& spec, const PpoConfig& config, uint64_t seed);
+  PpoMetrics Update(const OnPolicyBatch& batch);
+
+  nn::GaussianPolicy& policy() { return policy_; }
+  nn::ValueNet& value() { return value_; }
+  at::Generator& generator() { return gen_; }
+  const PpoConfig& config() const { return config_; }
+
+  void Save(torch::serialize::OutputArchive& archive) const;
+  void Load(torch::serialize::InputArchive& archive);
+
+ private:
+  PpoConfig config_;
+  nn::GaussianPolicy policy_{nullptr};
+  nn::ValueNet value_{nullptr};
+  std::unique_ptr<torch::optim::Adam> policy_opt_;
+  std::unique_ptr<torch::optim::Adam> value_opt_;
+  at::Generator gen_;
+};
+
+}  // namespace vild::rl

@@ -1,0 +1,85 @@
+#pragma once
+// TRPO as the VILD reference code runs it (vild_method.md §2.3): value net first (3 epochs of Adam, batch 128,
+// to TD(lambda) targets), then one natural-gradient policy step (conjugate gradients on Fisher-vector
+// products by double backprop, step scaled to the KL radius, backtracking line search).
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <torch/torch.h>
+
+#include "vild/env/env.h"
+#include "vild/nn/policies.h"
+#include "vild/rl/on_policy.h"
+
+namespace vild::rl {
+
+struct TrpoConfig {
+  double gamma = 0.995;            // discount (the reference code's TRPO value)
+  double gae_lambda = 0.97;        // GAE lambda
+  int64_t min_batch_steps = 1000;  // a batch has at least this many steps and ends at an episode end
+  double max_kl = 0.01;            // KL radius of the policy step
+  double damping = 0.1;            // added to the Fisher matrix: (F + damping I) v
+  int cg_iterations = 10;          // conjugate-gradient iterations
+  double cg_residual_tol = 1e-10;  // CG stops when r^T r falls below this
+  int line_search_steps = 10;      // backtracking fractions 0.5^0 ... 0.5^(n-1)
+  double accept_ratio = 0.1;       // actual / expected improvement needed to accept a fraction
+  double max_kl_ratio = 1.5;       // also reject fractions whose KL exceeds ratio x max_kl (0: off, as the reference)
+  double entropy_coef = 1e-4;      // surrogate += coef x entropy
+  double value_lr = 3e-4;          // Adam learning rate of the value net
+  int value_epochs = 3;            // shuffled passes over the batch per iteration
+  int64_t value_batch = 128;       // value-net mini-batch
+  std::vector<int64_t> hidden = {100, 100};
+  std::string activation = "tanh";
+  double log_std_init = 0.0;
+  bool timeout_as_terminal = false;  // true: time-limit ends do not bootstrap (the reference code)
+  void Validate() const;             // throws std::invalid_argument naming the field and value
+};
+
+struct TrpoMetrics {
+  double surrogate_before = 0.0;  // policy objective before the step
+  double surrogate_after = 0.0;   // after the accepted step (= before if none)
+  double kl = 0.0;                // mean KL(old || new) of the accepted step
+  double entropy = 0.0;           // mean policy entropy
+  double value_loss = 0.0;        // mean MSE over the value epochs
+  double explained_variance = 0.0;
+  double step_fraction = 0.0;     // accepted line-search fraction (0: step rejected)
+  int line_search_evals = 0;
+  double std_mean = 0.0;          // mean policy standard deviation
+};
+
+// x ~= A^{-1} b by conjugate gradients on the matrix-vector product `Av` (A symmetric positive definite).
+torch::Tensor ConjugateGradient(const std::function<torch::Tensor(const torch::Tensor&)>& Av, const torch::Tensor& b,
+                                int iterations, double residual_tol);
+
+class Trpo {
+ public:
+  Trpo(const EnvSpec& spec, const TrpoConfig& config, uint64_t seed);
+
+  // One iteration's update on a collected batch (rewards already replaced by the hook, if any).
+  TrpoMetrics Update(const OnPolicyBatch& batch);
+
+  // (F + damping I) v at the current parameters, F the Fisher matrix of the mean KL on `obs` (double backprop).
+  torch::Tensor FisherVectorProduct(const torch::Tensor& obs, const torch::Tensor& v);
+
+  nn::GaussianPolicy& policy() { return policy_; }
+  nn::ValueNet& value() { return value_; }
+  at::Generator& generator() { return gen_; }
+  const TrpoConfig& config() const { return config_; }
+
+  void Save(torch::serialize::OutputArchive& archive) const;
+  void Load(torch::serialize::InputArchive& archive);
+
+ private:
+  double UpdateValue(const torch::Tensor& obs, const torch::Tensor& returns);
+
+  TrpoConfig config_;
+  nn::GaussianPolicy policy_{nullptr};
+  nn::ValueNet value_{nullptr};
+  std::unique_ptr<torch::optim::Adam> value_opt_;
+  at::Generator gen_;
+};
+
+}  // namespace vild::rl

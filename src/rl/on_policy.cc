@@ -1,0 +1,57 @@
+#include "vild/rl/on_policy.h"
+
+#include <cmath>
+
+namespace vild::rl {
+
+OnPolicyCollector::OnPolicyCollector(Env& env, uint64_t seed)
+    : env_(env), obs_(env.obs_dim()), scaled_action_(env.act_dim()) {
+  env_.Reset(Span<double>(obs_), seed);
+}
+
+OnPolicyBatch OnPolicyCollector::Collect(nn::GaussianPolicyImpl& policy, int64_t min_steps, at::Generator& gen) {
+  torch::NoGradGuard no_grad;
+  const int obs_dim = env_.obs_dim(), act_dim = env_.act_dim();
+  const Box& bounds = env_.spec().action_space;
+  std::vector<float> obs, actions, rewards, next_obs;
+  OnPolicyBatch batch;
+  const auto options = torch::TensorOptions().dtype(torch::kFloat32);
+  torch::Tensor obs_t = torch::empty({1, obs_dim}, options);  // (1, obs_dim), reused every step
+  for (int64_t t = 0;; ++t) {
+    float* o = obs_t.data_ptr<float>();
+    for (int i = 0; i < obs_dim; ++i) o[i] = static_cast<float>(obs_[i]);
+    obs.insert(obs.end(), o, o + obs_dim);
+    const torch::Tensor a = policy.Act(obs_t, /*deterministic=*/false, gen).contiguous();  // (1, act_dim)
+    const float* ap = a.data_ptr<float>();
+    actions.insert(actions.end(), ap, ap + act_dim);
+    for (int i = 0; i < act_dim; ++i) scaled_action_[i] = ap[i] * std::abs(bounds.high[i]);
+    const StepResult r = env_.Step(Span<const double>(scaled_action_), Span<double>(obs_));
+    ++total_steps_;
+    rewards.push_back(static_cast<float>(r.reward));
+    for (int i = 0; i < obs_dim; ++i) next_obs.push_back(static_cast<float>(obs_[i]));
+    batch.terminated.push_back(r.terminated);
+    batch.truncated.push_back(r.truncated);
+    episode_return_ += r.reward;
+    if (r.terminated || r.truncated) {
+      batch.episode_returns.push_back(episode_return_);
+      batch.episode_lengths.push_back(env_.elapsed_steps());
+      episode_return_ = 0.0;
+      env_.Reset(Span<double>(obs_));
+      if (t + 1 >= min_steps) break;  // at least min_steps, ending at an episode boundary
+    }
+  }
+  const int64_t n = static_cast<int64_t>(rewards.size());
+  batch.obs = torch::from_blob(obs.data(), {n, obs_dim}, options).clone();
+  batch.actions = torch::from_blob(actions.data(), {n, act_dim}, options).clone();
+  batch.rewards = torch::from_blob(rewards.data(), {n}, options).clone();
+  batch.next_obs = torch::from_blob(next_obs.data(), {n, obs_dim}, options).clone();
+  return batch;
+}
+
+double ExplainedVariance(const torch::Tensor& values, const torch::Tensor& returns) {
+  const double var = returns.var(/*unbiased=*/false).item<double>();
+  if (var == 0.0) return std::nan("");
+  return 1.0 - (returns - values).var(/*unbiased=*/false).item<double>() / var;
+}
+
+}  // namespace vild::rl

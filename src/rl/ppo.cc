@@ -1,0 +1,137 @@
+#include "vild/rl/ppo.h"
+
+#include <sstream>
+#include <stdexcept>
+
+#include "vild/rl/gae.h"
+
+namespace vild::rl {
+
+namespace {
+
+template <typename T>
+void Require(bool ok, const char* field, T value, const char* expectation) {
+  if (!ok) {
+    std::ostringstream msg;
+    msg << "ppo." << field << " must be " << expectation << ", got " << value;
+    throw std::invalid_argument(msg.str());
+  }
+}
+
+std::vector<float> ToVector(const torch::Tensor& t) {
+  const torch::Tensor c = t.contiguous().to(torch::kFloat32);
+  return std::vector<float>(c.data_ptr<float>(), c.data_ptr<float>() + c.numel());
+}
+
+}  // namespace
+
+void PpoConfig::Validate() const {
+  Require(gamma > 0 && gamma <= 1, "gamma", gamma, "in (0, 1]");
+  Require(gae_lambda >= 0 && gae_lambda <= 1, "gae_lambda", gae_lambda, "in [0, 1]");
+  Require(min_batch_steps >= 1, "min_batch_steps", min_batch_steps, ">= 1");
+  Require(clip > 0, "clip", clip, "> 0");
+  Require(max_epochs >= 1, "max_epochs", max_epochs, ">= 1");
+  Require(target_kl > 0, "target_kl", target_kl, "> 0");
+  Require(policy_lr > 0, "policy_lr", policy_lr, "> 0");
+  Require(value_lr > 0, "value_lr", value_lr, "> 0");
+  Require(!hidden.empty(), "hidden", hidden.size(), "a non-empty list of layer widths");
+  nn::ParseActivation(activation);
+}
+
+Ppo::Ppo(const EnvSpec& spec, const PpoConfig& config, uint64_t seed)
+    : config_(config), gen_(at::detail::createCPUGenerator(seed)) {
+  config_.Validate();
+  torch::manual_seed(seed);  // LibTorch's default Linear init draws from the global generator
+  const nn::Activation act = nn::ParseActivation(config_.activation);
+  policy_ = nn::GaussianPolicy(
+      nn::PolicyOptions{spec.obs_dim(), spec.act_dim(), config_.hidden, act, config_.log_std_init});
+  value_ = nn::ValueNet(spec.obs_dim(), config_.hidden, act);
+  policy_opt_ = std::make_unique<torch::optim::Adam>(policy_->parameters(), torch::optim::AdamOptions(config_.policy_lr));
+  value_opt_ = std::make_unique<torch::optim::Adam>(value_->parameters(), torch::optim::AdamOptions(config_.value_lr));
+}
+
+PpoMetrics Ppo::Update(const OnPolicyBatch& batch) {
+  PpoMetrics m;
+  const torch::Tensor& obs = batch.obs;      // (T, obs_dim)
+  const torch::Tensor& act = batch.actions;  // (T, act_dim)
+
+  // --- Advantages: GAE(lambda) with the value net before its update ---
+  torch::Tensor values, next_values, old_log_prob;
+  {
+    torch::NoGradGuard no_grad;
+    values = value_->forward(obs);                  // (T)
+    next_values = value_->forward(batch.next_obs);  // (T)
+    old_log_prob = policy_->forward(obs).LogProb(act);  // (T)
+  }
+  const GaeResult gae = ComputeGae(ToVector(batch.rewards), ToVector(values), ToVector(next_values), batch.terminated,
+                                   batch.truncated, config_.gamma, config_.gae_lambda, config_.timeout_as_terminal);
+  const int64_t n = batch.size();
+  torch::Tensor adv = torch::from_blob(const_cast<float*>(gae.advantages.data()), {n}).clone();        // (T)
+  const torch::Tensor returns = torch::from_blob(const_cast<float*>(gae.returns.data()), {n}).clone();  // (T)
+  m.explained_variance = ExplainedVariance(values, returns);
+  adv = (adv - adv.mean()) / (adv.std() + 1e-8);
+
+  // --- Full-batch epochs: one policy step and one value step each, KL early stop ---
+  for (int epoch = 0; epoch < config_.max_epochs; ++epoch) {
+    const nn::DiagGaussian dist = policy_->forward(obs);
+    const torch::Tensor log_prob = dist.LogProb(act);             // (T)
+    const torch::Tensor ratio = torch::exp(log_prob - old_log_prob);  // (T)
+    const torch::Tensor clipped = torch::clamp(ratio, 1.0 - config_.clip, 1.0 + config_.clip);
+    const torch::Tensor entropy = dist.Entropy().mean();
+    const torch::Tensor policy_loss = -torch::min(ratio * adv, clipped * adv).mean() - config_.entropy_coef * entropy;
+    policy_opt_->zero_grad();
+    policy_loss.backward();
+    policy_opt_->step();
+
+    const torch::Tensor value_loss = (value_->forward(obs) - returns).pow(2).mean();
+    value_opt_->zero_grad();
+    value_loss.backward();
+    value_opt_->step();
+
+    m.epochs = epoch + 1;
+    m.policy_loss = policy_loss.item<double>();
+    m.value_loss = value_loss.item<double>();
+    m.entropy = entropy.item<double>();
+    m.clip_fraction = ((ratio - 1.0).abs() > config_.clip).to(torch::kFloat32).mean().item<double>();
+    {
+      torch::NoGradGuard no_grad;
+      m.approx_kl = (old_log_prob - policy_->forward(obs).LogProb(act)).mean().item<double>();
+    }
+    if (m.approx_kl > 1.5 * config_.target_kl) break;  // this epoch's step is kept
+  }
+  {
+    torch::NoGradGuard no_grad;
+    m.std_mean = torch::exp(policy_->forward(obs.slice(0, 0, 1)).log_std).mean().item<double>();
+  }
+  return m;
+}
+
+void Ppo::Save(torch::serialize::OutputArchive& archive) const {
+  torch::serialize::OutputArchive policy, value, popt, vopt;
+  policy_->save(policy);
+  value_->save(value);
+  policy_opt_->save(popt);
+  value_opt_->save(vopt);
+  archive.write("policy", policy);
+  archive.write("value", value);
+  archive.write("policy_optimizer", popt);
+  archive.write("value_optimizer", vopt);
+  archive.write("generator_state", gen_.get_state());
+}
+
+void Ppo::Load(torch::serialize::InputArchive& archive) {
+  torch::serialize::InputArchive policy, value, popt, vopt;
+  archive.read("policy", policy);
+  archive.read("value", value);
+  archive.read("policy_optimizer", popt);
+  archive.read("value_optimizer", vopt);
+  policy_->load(policy);
+  value_->load(value);
+  policy_opt_->load(popt);
+  value_opt_->load(vopt);
+  torch::Tensor state;
+  archive.read("generator_state", state);
+  gen_.set_state(state);
+}
+
+}  // namespace vild::rl

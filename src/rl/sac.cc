@@ -1,0 +1,386 @@
+#include "vild/rl/sac.h"
+
+#include <cmath>
+#include <cstring>
+#include <sstream>
+#include <stdexcept>
+#include <utility>
+
+namespace vild::rl {
+
+namespace {
+
+template <typename T>
+void Require(bool ok, const char* field, T value, const char* expectation) {
+  if (!ok) {
+    std::ostringstream msg;
+    msg << "sac." << field << " must be " << expectation << ", got " << value;
+    throw std::invalid_argument(msg.str());
+  }
+}
+
+// Re-draws every Linear layer from `gen` with PyTorch's default init, U(+-1/sqrt(fan_in)) for weight and bias,
+// because LibTorch's constructors draw from the global generator. Output layers (the nn code zeroed their
+// bias in ScaleOutputLayer) get those default weights x 0.1 and a zero bias again (vild_method.md §2.3).
+void InitLinears(torch::nn::Module& module, at::Generator& gen) {
+  torch::NoGradGuard no_grad;
+  for (const auto& child : module.modules(/*include_self=*/false)) {
+    auto* linear = child->as<torch::nn::Linear>();
+    if (linear == nullptr) continue;
+    const bool output_layer = linear->bias.defined() && linear->bias.eq(0).all().item<bool>();
+    const double bound = 1.0 / std::sqrt(static_cast<double>(linear->weight.size(1)));
+    linear->weight.uniform_(-bound, bound, gen);
+    if (!linear->bias.defined()) continue;
+    if (output_layer) {
+      linear->weight.mul_(0.1);
+      linear->bias.zero_();
+    } else {
+      linear->bias.uniform_(-bound, bound, gen);
+    }
+  }
+}
+
+void FreezeParameters(torch::nn::Module& module) {
+  for (auto& p : module.parameters()) p.set_requires_grad(false);
+}
+
+// Turns off the critic's parameter gradients for the actor step, and back on when it leaves scope.
+class CriticGradOff {
+ public:
+  explicit CriticGradOff(torch::nn::Module& critic) : params_(critic.parameters()) {
+    for (auto& p : params_) p.set_requires_grad(false);
+  }
+  ~CriticGradOff() {
+    for (auto& p : params_) p.set_requires_grad(true);
+  }
+  CriticGradOff(const CriticGradOff&) = delete;
+  CriticGradOff& operator=(const CriticGradOff&) = delete;
+
+ private:
+  std::vector<torch::Tensor> params_;
+};
+
+void WriteModule(torch::serialize::OutputArchive& archive, const std::string& key,
+                 const torch::nn::Module& m) {
+  torch::serialize::OutputArchive sub;
+  m.save(sub);
+  archive.write(key, sub);
+}
+
+void ReadModule(torch::serialize::InputArchive& archive, const std::string& key, torch::nn::Module& m) {
+  torch::serialize::InputArchive sub;
+  archive.read(key, sub);
+  m.load(sub);
+}
+
+void WriteOptimizer(torch::serialize::OutputArchive& archive, const std::string& key,
+                    const torch::optim::Optimizer& opt) {
+  torch::serialize::OutputArchive sub;
+  opt.save(sub);
+  archive.write(key, sub);
+}
+
+void ReadOptimizer(torch::serialize::InputArchive& archive, const std::string& key,
+                   torch::optim::Optimizer& opt) {
+  torch::serialize::InputArchive sub;
+  archive.read(key, sub);
+  opt.load(sub);
+}
+
+torch::Tensor ReadTensor(torch::serialize::InputArchive& archive, const std::string& key) {
+  torch::Tensor t;  // undefined, so read() hands over the stored tensor instead of rebinding one of ours
+  archive.read(key, t, /*is_buffer=*/true);
+  return t;
+}
+
+}  // namespace
+
+void SacConfig::Validate() const {
+  Require(gamma >= 0 && gamma <= 1, "gamma", gamma, "in [0, 1]");
+  Require(tau > 0 && tau <= 1, "tau", tau, "in (0, 1]");
+  Require(batch_size >= 1, "batch_size", batch_size, ">= 1");
+  Require(replay_capacity >= 1, "replay_capacity", replay_capacity, ">= 1");
+  Require(update_after >= 0, "update_after", update_after, ">= 0");
+  Require(random_steps >= -1, "random_steps", random_steps, ">= -1 (-1: no random actions)");
+  Require(actor_lr > 0 && std::isfinite(actor_lr), "actor_lr", actor_lr, "finite and > 0");
+  Require(critic_lr > 0 && std::isfinite(critic_lr), "critic_lr", critic_lr, "finite and > 0");
+  Require(alpha_lr > 0 && std::isfinite(alpha_lr), "alpha_lr", alpha_lr, "finite and > 0");
+  Require(std::isfinite(init_log_alpha), "init_log_alpha", init_log_alpha, "finite");
+  Require(std::isfinite(target_entropy_scale), "target_entropy_scale", target_entropy_scale, "finite");
+  Require(policy_l2 >= 0 && std::isfinite(policy_l2), "policy_l2", policy_l2, "finite and >= 0");
+  Require(!hidden.empty(), "hidden", hidden.size(), "a non-empty list of layer widths (size)");
+  for (int64_t width : hidden) Require(width >= 1, "hidden", width, "a list of widths >= 1");
+  try {
+    nn::ParseActivation(activation);
+  } catch (const std::invalid_argument&) {
+    Require(false, "activation", "'" + activation + "'", "'relu' or 'tanh'");
+  }
+}
+
+Sac::Sac(const EnvSpec& spec, const SacConfig& config, uint64_t seed)
+    : spec_(spec),
+      config_((config.Validate(), config)),
+      obs_dim_(spec.obs_dim()),
+      act_dim_(spec.act_dim()),
+      gen_(at::detail::createCPUGenerator(seed)),
+      rng_(SeedFor(seed, 1)),
+      target_entropy_(-static_cast<double>(spec.act_dim()) * config.target_entropy_scale),
+      replay_(config.replay_capacity, spec.obs_dim(), spec.act_dim()) {
+  for (int d = 0; d < spec.act_dim(); ++d) {
+    const double high = spec.action_space.high[d];
+    if (!(std::isfinite(high) && high > 0)) {
+      throw std::invalid_argument("Sac: " + spec.id + " action_space.high[" + std::to_string(d) +
+                                  "] must be finite and > 0 to scale [-1, 1] actions, got " +
+                                  std::to_string(high));
+    }
+  }
+  const nn::PolicyOptions policy_options{obs_dim_, act_dim_, config_.hidden,
+                                         nn::ParseActivation(config_.activation), 0.0};
+  policy_ = nn::SquashedGaussianPolicy(policy_options);
+  critic_ = nn::TwinQ(obs_dim_, act_dim_, config_.hidden, policy_options.activation);
+  InitLinears(*policy_, gen_);
+  InitLinears(*critic_, gen_);
+  // Targets start as exact copies and only ever move by Polyak averaging.
+  target_policy_ = nn::SquashedGaussianPolicy(policy_options);
+  target_critic_ = nn::TwinQ(obs_dim_, act_dim_, config_.hidden, policy_options.activation);
+  nn::HardUpdate(*target_policy_, *policy_);
+  nn::HardUpdate(*target_critic_, *critic_);
+  FreezeParameters(*target_policy_);
+  FreezeParameters(*target_critic_);
+
+  log_alpha_ = torch::full({1}, config_.init_log_alpha, torch::TensorOptions().dtype(torch::kFloat32))
+                   .requires_grad_(true);
+  actor_opt_ = std::make_unique<torch::optim::Adam>(policy_->parameters(),
+                                                    torch::optim::AdamOptions(config_.actor_lr));
+  critic_opt_ = std::make_unique<torch::optim::Adam>(critic_->parameters(),
+                                                     torch::optim::AdamOptions(config_.critic_lr));
+  alpha_opt_ = std::make_unique<torch::optim::Adam>(std::vector<torch::Tensor>{log_alpha_},
+                                                    torch::optim::AdamOptions(config_.alpha_lr));
+  obs_scratch_ = torch::zeros({1, obs_dim_}, torch::kFloat32);
+}
+
+std::vector<double> Sac::Act(const double* obs, bool deterministic) {
+  std::vector<double> action(static_cast<size_t>(act_dim_));
+  Act(obs, deterministic, action.data());
+  return action;
+}
+
+void Sac::Act(const double* obs, bool deterministic, double* action) {
+  // Warm-up: the reference draws action_space.sample() while total_step <= random_steps.
+  if (!deterministic && num_steps_ <= config_.random_steps) {
+    for (int64_t d = 0; d < act_dim_; ++d) action[d] = rng_.Uniform(-1.0, 1.0);
+    return;
+  }
+  torch::NoGradGuard no_grad;
+  float* o = obs_scratch_.data_ptr<float>();
+  for (int64_t i = 0; i < obs_dim_; ++i) o[i] = static_cast<float>(obs[i]);
+  const torch::Tensor a = (deterministic ? policy_->Greedy(obs_scratch_)  // (1, act_dim)
+                                         : policy_->Sample(obs_scratch_, gen_).action)
+                              .contiguous();
+  const float* p = a.data_ptr<float>();
+  for (int64_t d = 0; d < act_dim_; ++d) action[d] = p[d];
+}
+
+void Sac::Observe(const double* obs, const double* action, double reward, const double* next_obs,
+                  bool terminated, bool truncated) {
+  // Time-limit ends bootstrap unless configured as terminal, like the reference (mask = int(not done)).
+  const bool stop = terminated || (truncated && config_.timeout_as_terminal);
+  replay_.Add(obs, action, reward, next_obs, stop ? 0.0 : 1.0);
+  ++num_steps_;
+}
+
+std::optional<SacMetrics> Sac::MaybeUpdate(int64_t total_steps) {
+  if (total_steps < config_.update_after || replay_.size() == 0) return std::nullopt;
+  return Update(SampleBatch());
+}
+
+ReplayBatch Sac::SampleBatch() {
+  ReplayBatch batch = replay_.Sample(config_.batch_size, gen_);
+  if (reward_fn_) {
+    torch::NoGradGuard no_grad;  // the reward model is a fixed function for the RL step
+    torch::Tensor r = reward_fn_(batch.obs, batch.action, batch.next_obs);  // (B)
+    if (r.numel() != batch.size()) {
+      throw std::invalid_argument("Sac: the reward hook returned " + std::to_string(r.numel()) +
+                                  " values for a batch of " + std::to_string(batch.size()));
+    }
+    batch.reward = r.detach().reshape({batch.size()}).to(torch::kFloat32);
+  }
+  return batch;
+}
+
+torch::Tensor Sac::Noise(int64_t rows) {
+  const torch::Tensor eps = at::randn({rows, act_dim_}, gen_, torch::kFloat32);  // (B, act_dim)
+  return config_.antithetic ? torch::cat({eps, -eps}) : eps;                     // (2B, act_dim)
+}
+
+torch::Tensor Sac::Pair(const torch::Tensor& x) const { return config_.antithetic ? torch::cat({x, x}) : x; }
+
+SacMetrics Sac::Update(const ReplayBatch& batch) {
+  const int64_t b = batch.size();
+  // The entropy coefficient is a constant in the critic and actor losses; it moves only in its own step.
+  const double alpha = log_alpha_.exp().item<double>();
+
+  // --- Critic: soft TD target, with the next action from the TARGET policy, antithetic pairs stacked ---
+  torch::Tensor target;  // (2B)
+  {
+    torch::NoGradGuard no_grad;
+    const torch::Tensor next_obs = Pair(batch.next_obs);                                 // (2B, obs_dim)
+    const nn::SquashedSample next = target_policy_->SampleWithNoise(next_obs, Noise(b));  // (2B, act_dim)
+    const nn::TwinQValues next_q = target_critic_->forward(next_obs, next.action);      // q1, q2: (2B)
+    const torch::Tensor soft_v = torch::min(next_q.q1, next_q.q2) - alpha * next.log_prob;  // (2B)
+    target = Pair(batch.reward) + config_.gamma * Pair(batch.mask) * soft_v;                // (2B)
+  }
+  const nn::TwinQValues q = critic_->forward(batch.obs, batch.action);  // q1, q2: (B)
+  // Q(s, a) is the same for both antithetic halves: repeating the (B) values equals a (2B) forward pass.
+  const torch::Tensor critic_loss = torch::mse_loss(Pair(q.q1), target) + torch::mse_loss(Pair(q.q2), target);
+  critic_opt_->zero_grad();
+  critic_loss.backward();
+  critic_opt_->step();
+  nn::SoftUpdate(*target_critic_, *critic_, config_.tau);
+
+  // --- Actor: maximise Q1 - alpha log pi on reparameterised antithetic samples, plus a small L2 term ---
+  const torch::Tensor obs = Pair(batch.obs);  // (2B, obs_dim)
+  torch::Tensor actor_loss, log_pi;           // (), (2B)
+  {
+    const CriticGradOff critic_off(*critic_);  // the actor's gradient flows through Q1 into the action only
+    const nn::SquashedSample pi = policy_->SampleWithNoise(obs, Noise(b));        // action (2B, act_dim)
+    const torch::Tensor q1_pi = critic_->forward(obs, pi.action).q1;              // (2B)
+    const torch::Tensor l2 = pi.mean.pow(2).mean() + pi.log_std.pow(2).mean();    // (), mu is the tanh mean
+    actor_loss = -(q1_pi - alpha * pi.log_prob).mean() + config_.policy_l2 * l2;  // ()
+    actor_opt_->zero_grad();
+    actor_loss.backward();
+    actor_opt_->step();
+    log_pi = pi.log_prob.detach();  // (2B)
+  }
+  nn::SoftUpdate(*target_policy_, *policy_, config_.tau);
+
+  // --- Entropy coefficient: raise alpha when the policy's entropy -log pi falls below the target ---
+  const torch::Tensor alpha_loss = -(log_alpha_ * (log_pi + target_entropy_)).mean();  // ()
+  alpha_opt_->zero_grad();
+  alpha_loss.backward();
+  alpha_opt_->step();
+  ++num_updates_;
+
+  SacMetrics m;
+  m.critic_loss = critic_loss.item<double>();
+  m.actor_loss = actor_loss.item<double>();
+  m.ent_coef = alpha;
+  m.ent_coef_loss = alpha_loss.item<double>();
+  m.q1_mean = q.q1.mean().item<double>();
+  m.log_prob_mean = log_pi.mean().item<double>();
+  return m;
+}
+
+void Sac::Save(torch::serialize::OutputArchive& archive) const {
+  WriteModule(archive, "policy", *policy_);
+  WriteModule(archive, "target_policy", *target_policy_);
+  WriteModule(archive, "critic", *critic_);
+  WriteModule(archive, "target_critic", *target_critic_);
+  WriteOptimizer(archive, "actor_opt", *actor_opt_);
+  WriteOptimizer(archive, "critic_opt", *critic_opt_);
+  WriteOptimizer(archive, "alpha_opt", *alpha_opt_);
+  archive.write("log_alpha", log_alpha_.detach().clone(), /*is_buffer=*/true);
+  archive.write("generator", gen_.get_state(), true);
+  torch::Tensor rng = torch::empty({4}, torch::kInt64);  // the 4 uint64 words, bit for bit
+  std::memcpy(rng.data_ptr<int64_t>(), rng_.state().data(), sizeof(Rng::State));
+  archive.write("rng", rng, true);
+  archive.write("counters", torch::tensor({num_steps_, num_updates_}, torch::kInt64), true);
+  torch::serialize::OutputArchive replay;
+  replay_.Save(replay);
+  archive.write("replay", replay);
+}
+
+void Sac::Load(torch::serialize::InputArchive& archive) {
+  ReadModule(archive, "policy", *policy_);
+  ReadModule(archive, "target_policy", *target_policy_);
+  ReadModule(archive, "critic", *critic_);
+  ReadModule(archive, "target_critic", *target_critic_);
+  ReadOptimizer(archive, "actor_opt", *actor_opt_);
+  ReadOptimizer(archive, "critic_opt", *critic_opt_);
+  ReadOptimizer(archive, "alpha_opt", *alpha_opt_);
+  {
+    torch::NoGradGuard no_grad;
+    log_alpha_.copy_(ReadTensor(archive, "log_alpha"));  // in place: alpha_opt_ holds this tensor
+  }
+  gen_.set_state(ReadTensor(archive, "generator"));
+  const torch::Tensor rng = ReadTensor(archive, "rng").contiguous();
+  if (rng.numel() != 4 || rng.scalar_type() != torch::kInt64) {
+    throw std::invalid_argument("Sac::Load: 'rng' must hold 4 int64 words");
+  }
+  Rng::State state;
+  std::memcpy(state.data(), rng.data_ptr<int64_t>(), sizeof(Rng::State));
+  rng_.set_state(state);
+  const torch::Tensor counters = ReadTensor(archive, "counters");
+  num_steps_ = counters[0].item<int64_t>();
+  num_updates_ = counters[1].item<int64_t>();
+  torch::serialize::InputArchive replay;
+  archive.read("replay", replay);
+  replay_.Load(replay);
+}
+
+void ScaleAction(const EnvSpec& spec, const double* unit_action, double* env_action) {
+  for (int d = 0; d < spec.act_dim(); ++d) env_action[d] = unit_action[d] * spec.action_space.high[d];
+}
+
+double EvaluatePolicy(Sac& sac, Env& eval_env, int episodes, uint64_t seed) {
+  if (episodes <= 0)
+    throw std::invalid_argument("EvaluatePolicy: episodes must be >= 1, got " + std::to_string(episodes));
+  const EnvSpec& spec = sac.spec();
+  if (eval_env.obs_dim() != spec.obs_dim() || eval_env.act_dim() != spec.act_dim()) {
+    throw std::invalid_argument("EvaluatePolicy: " + eval_env.spec().id + " does not match the agent's " +
+                                spec.id);
+  }
+  std::vector<double> obs(spec.obs_dim()), action(spec.act_dim()), env_action(spec.act_dim());
+  double total = 0.0;
+  for (int episode = 0; episode < episodes; ++episode) {
+    if (episode == 0) {
+      eval_env.Reset(obs, seed);
+    } else {
+      eval_env.Reset(obs);  // continues the seeded stream: distinct start states
+    }
+    for (;;) {
+      sac.Act(obs.data(), /*deterministic=*/true, action.data());
+      ScaleAction(spec, action.data(), env_action.data());
+      const StepResult r = eval_env.Step(env_action, obs);
+      total += r.reward;
+      if (r.terminated || r.truncated) break;
+    }
+  }
+  return total / episodes;
+}
+
+SacTrainResult TrainSac(Sac& sac, Env& env, int64_t steps, uint64_t seed, int64_t eval_every, Env* eval_env,
+                        int eval_episodes) {
+  const EnvSpec& spec = sac.spec();
+  if (env.obs_dim() != spec.obs_dim() || env.act_dim() != spec.act_dim()) {
+    throw std::invalid_argument("TrainSac: " + env.spec().id + " does not match the agent's " + spec.id);
+  }
+  const uint64_t eval_seed = SeedFor(seed, 2);
+  std::vector<double> obs(spec.obs_dim()), next_obs(spec.obs_dim()), action(spec.act_dim()),
+      env_action(spec.act_dim());
+  SacTrainResult result;
+  env.Reset(obs, seed);
+  double episode_return = 0.0;
+  for (int64_t t = 0; t < steps; ++t) {
+    sac.Act(obs.data(), /*deterministic=*/false, action.data());
+    ScaleAction(spec, action.data(), env_action.data());
+    const StepResult r = env.Step(env_action, next_obs);
+    sac.Observe(obs.data(), action.data(), r.reward, next_obs.data(), r.terminated, r.truncated);
+    episode_return += r.reward;
+    if (auto metrics = sac.MaybeUpdate(sac.num_steps())) result.last_metrics = *metrics;
+    if (r.terminated || r.truncated) {
+      result.episode_returns.push_back(episode_return);
+      episode_return = 0.0;
+      env.Reset(obs);
+    } else {
+      std::swap(obs, next_obs);  // swaps buffers, no allocation
+    }
+    if (eval_env != nullptr && eval_every > 0 && sac.num_steps() % eval_every == 0) {
+      result.eval_steps.push_back(sac.num_steps());
+      result.eval_returns.push_back(EvaluatePolicy(sac, *eval_env, eval_episodes, eval_seed));
+    }
+  }
+  return result;
+}
+
+}  // namespace vild::rl

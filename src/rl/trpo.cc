@@ -1,0 +1,206 @@
+#include "vild/rl/trpo.h"
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "vild/rl/gae.h"
+
+namespace vild::rl {
+
+namespace {
+
+template <typename T>
+void Require(bool ok, const char* field, T value, const char* expectation) {
+  if (!ok) {
+    std::ostringstream msg;
+    msg << "trpo." << field << " must be " << expectation << ", got " << value;
+    throw std::invalid_argument(msg.str());
+  }
+}
+
+std::vector<float> ToVector(const torch::Tensor& t) {
+  const torch::Tensor c = t.contiguous().to(torch::kFloat32);
+  return std::vector<float>(c.data_ptr<float>(), c.data_ptr<float>() + c.numel());
+}
+
+}  // namespace
+
+void TrpoConfig::Validate() const {
+  Require(gamma > 0 && gamma <= 1, "gamma", gamma, "in (0, 1]");
+  Require(gae_lambda >= 0 && gae_lambda <= 1, "gae_lambda", gae_lambda, "in [0, 1]");
+  Require(min_batch_steps >= 1, "min_batch_steps", min_batch_steps, ">= 1");
+  Require(max_kl > 0, "max_kl", max_kl, "> 0");
+  Require(damping >= 0, "damping", damping, ">= 0");
+  Require(cg_iterations >= 1, "cg_iterations", cg_iterations, ">= 1");
+  Require(line_search_steps >= 1, "line_search_steps", line_search_steps, ">= 1");
+  Require(accept_ratio >= 0, "accept_ratio", accept_ratio, ">= 0");
+  Require(max_kl_ratio >= 0, "max_kl_ratio", max_kl_ratio, ">= 0 (0 disables the check)");
+  Require(value_lr > 0, "value_lr", value_lr, "> 0");
+  Require(value_epochs >= 0, "value_epochs", value_epochs, ">= 0");
+  Require(value_batch >= 1, "value_batch", value_batch, ">= 1");
+  Require(!hidden.empty(), "hidden", hidden.size(), "a non-empty list of layer widths");
+  nn::ParseActivation(activation);
+}
+
+torch::Tensor ConjugateGradient(const std::function<torch::Tensor(const torch::Tensor&)>& Av, const torch::Tensor& b,
+                                int iterations, double residual_tol) {
+  torch::Tensor x = torch::zeros_like(b);
+  torch::Tensor r = b.clone();
+  torch::Tensor p = b.clone();
+  double rr = r.dot(r).item<double>();
+  for (int i = 0; i < iterations && rr >= residual_tol; ++i) {
+    const torch::Tensor Ap = Av(p);
+    const double alpha = rr / p.dot(Ap).item<double>();
+    x.add_(p, alpha);
+    r.sub_(Ap, alpha);
+    const double rr_new = r.dot(r).item<double>();
+    p = r + (rr_new / rr) * p;
+    rr = rr_new;
+  }
+  return x;
+}
+
+Trpo::Trpo(const EnvSpec& spec, const TrpoConfig& config, uint64_t seed)
+    : config_(config), gen_(at::detail::createCPUGenerator(seed)) {
+  config_.Validate();
+  torch::manual_seed(seed);  // LibTorch's default Linear init draws from the global generator
+  const nn::Activation act = nn::ParseActivation(config_.activation);
+  policy_ = nn::GaussianPolicy(
+      nn::PolicyOptions{spec.obs_dim(), spec.act_dim(), config_.hidden, act, config_.log_std_init});
+  value_ = nn::ValueNet(spec.obs_dim(), config_.hidden, act);
+  value_opt_ = std::make_unique<torch::optim::Adam>(value_->parameters(), torch::optim::AdamOptions(config_.value_lr));
+}
+
+double Trpo::UpdateValue(const torch::Tensor& obs, const torch::Tensor& returns) {
+  const int64_t n = obs.size(0);
+  double loss_sum = 0.0;
+  int batches = 0;
+  for (int epoch = 0; epoch < config_.value_epochs; ++epoch) {
+    const torch::Tensor perm = torch::randperm(n, gen_, torch::kLong);  // (T)
+    for (int64_t start = 0; start < n; start += config_.value_batch) {
+      const torch::Tensor idx = perm.slice(0, start, std::min(n, start + config_.value_batch));
+      const torch::Tensor loss = (value_->forward(obs.index_select(0, idx)) - returns.index_select(0, idx)).pow(2).mean();
+      value_opt_->zero_grad();
+      loss.backward();
+      value_opt_->step();
+      loss_sum += loss.item<double>();
+      ++batches;
+    }
+  }
+  return batches ? loss_sum / batches : 0.0;
+}
+
+torch::Tensor Trpo::FisherVectorProduct(const torch::Tensor& obs, const torch::Tensor& v) {
+  const std::vector<torch::Tensor> params = policy_->parameters();
+  const nn::DiagGaussian dist = policy_->forward(obs);
+  const nn::DiagGaussian fixed{dist.mean.detach(), dist.log_std.detach()};
+  const torch::Tensor kl = fixed.KlTo(dist).mean();  // KL(pi_old || pi_theta), zero at theta = theta_old
+  const std::vector<torch::Tensor> grads = torch::autograd::grad({kl}, params, {}, /*retain_graph=*/true,
+                                                                 /*create_graph=*/true);
+  const torch::Tensor grad_v = (nn::FlatGrad(grads) * v).sum();  // (grad KL) . v
+  const std::vector<torch::Tensor> hv = torch::autograd::grad({grad_v}, params);
+  return nn::FlatGrad(hv).detach() + config_.damping * v;
+}
+
+TrpoMetrics Trpo::Update(const OnPolicyBatch& batch) {
+  TrpoMetrics m;
+  const torch::Tensor& obs = batch.obs;  // (T, obs_dim)
+  const torch::Tensor& act = batch.actions;  // (T, act_dim)
+
+  // --- Advantages: GAE(lambda) with the value net before its update ---
+  torch::Tensor values, next_values;
+  {
+    torch::NoGradGuard no_grad;
+    values = value_->forward(obs);                 // (T)
+    next_values = value_->forward(batch.next_obs);  // (T)
+  }
+  const GaeResult gae = ComputeGae(ToVector(batch.rewards), ToVector(values), ToVector(next_values), batch.terminated,
+                                   batch.truncated, config_.gamma, config_.gae_lambda, config_.timeout_as_terminal);
+  const int64_t n = batch.size();
+  torch::Tensor adv = torch::from_blob(const_cast<float*>(gae.advantages.data()), {n}).clone();  // (T)
+  const torch::Tensor returns = torch::from_blob(const_cast<float*>(gae.returns.data()), {n}).clone();  // (T)
+  m.explained_variance = ExplainedVariance(values, returns);
+  adv = (adv - adv.mean()) / (adv.std() + 1e-8);  // normalised per batch
+
+  // --- Value net first (3 shuffled epochs, batch 128) ---
+  m.value_loss = UpdateValue(obs, returns);
+
+  // --- Policy: natural-gradient step on the surrogate ---
+  const std::vector<torch::Tensor> params = policy_->parameters();
+  torch::Tensor old_log_prob;
+  nn::DiagGaussian old_dist;
+  {
+    torch::NoGradGuard no_grad;
+    old_dist = policy_->forward(obs);
+    old_log_prob = old_dist.LogProb(act);  // (T)
+  }
+  auto surrogate = [&]() {
+    const nn::DiagGaussian dist = policy_->forward(obs);
+    const torch::Tensor ratio = torch::exp(dist.LogProb(act) - old_log_prob);  // (T)
+    return (ratio * adv).mean() + config_.entropy_coef * dist.Entropy().mean();
+  };
+  const torch::Tensor loss = surrogate();
+  m.surrogate_before = loss.item<double>();
+  const torch::Tensor g = nn::FlatGrad(torch::autograd::grad({loss}, params));  // (P)
+
+  const torch::Tensor step_dir =
+      ConjugateGradient([&](const torch::Tensor& v) { return FisherVectorProduct(obs, v); }, g, config_.cg_iterations,
+                        config_.cg_residual_tol);                                       // (P) ~ F^{-1} g
+  const double shs = 0.5 * step_dir.dot(FisherVectorProduct(obs, step_dir)).item<double>();
+  const torch::Tensor full_step = step_dir * std::sqrt(config_.max_kl / std::max(shs, 1e-12));  // (P)
+  const double expected_full = g.dot(full_step).item<double>();
+
+  const torch::Tensor theta_old = nn::FlatParameters(params);  // (P)
+  m.surrogate_after = m.surrogate_before;
+  {
+    torch::NoGradGuard no_grad;
+    double fraction = 1.0;
+    for (int k = 0; k < config_.line_search_steps; ++k, fraction *= 0.5) {
+      nn::SetFlatParameters(params, theta_old + fraction * full_step);
+      ++m.line_search_evals;
+      const double value = surrogate().item<double>();
+      const double actual = value - m.surrogate_before;
+      const double expected = expected_full * fraction;
+      const double kl = old_dist.KlTo(policy_->forward(obs)).mean().item<double>();
+      const bool kl_ok = config_.max_kl_ratio <= 0 || kl <= config_.max_kl_ratio * config_.max_kl;
+      if (actual > 0 && expected > 0 && actual / expected > config_.accept_ratio && kl_ok) {
+        m.step_fraction = fraction;
+        m.surrogate_after = value;
+        m.kl = kl;
+        break;
+      }
+    }
+    if (m.step_fraction == 0.0) nn::SetFlatParameters(params, theta_old);  // no acceptable step: keep the old policy
+    const nn::DiagGaussian dist = policy_->forward(obs);
+    m.entropy = dist.Entropy().mean().item<double>();
+    m.std_mean = torch::exp(dist.log_std).mean().item<double>();
+  }
+  return m;
+}
+
+void Trpo::Save(torch::serialize::OutputArchive& archive) const {
+  torch::serialize::OutputArchive policy, value, opt;
+  policy_->save(policy);
+  value_->save(value);
+  value_opt_->save(opt);
+  archive.write("policy", policy);
+  archive.write("value", value);
+  archive.write("value_optimizer", opt);
+  archive.write("generator_state", gen_.get_state());
+}
+
+void Trpo::Load(torch::serialize::InputArchive& archive) {
+  torch::serialize::InputArchive policy, value, opt;
+  archive.read("policy", policy);
+  archive.read("value", value);
+  archive.read("value_optimizer", opt);
+  policy_->load(policy);
+  value_->load(value);
+  value_opt_->load(opt);
+  torch::Tensor state;
+  archive.read("generator_state", state);
+  gen_.set_state(state);
+}
+
+}  // namespace vild::rl

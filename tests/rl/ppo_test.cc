@@ -1,0 +1,96 @@
+#include "vild/rl/ppo.h"
+
+#include <sstream>
+
+#include <gtest/gtest.h>
+
+#include "../testing/point_env.h"
+#include "../testing/policy_eval.h"
+
+namespace vild::rl {
+namespace {
+
+using testing_util::PointEnv;
+
+OnPolicyBatch Collect(Ppo& ppo, OnPolicyCollector& collector) {
+  return collector.Collect(*ppo.policy(), ppo.config().min_batch_steps, ppo.generator());
+}
+
+// Untrained the greedy return is about -40; a sign error or a broken gradient keeps it there or worse.
+TEST(PpoTest, LearnsPointTaskFromMinus40ToBetterThanMinus8In40Iterations) {
+  PointEnv env;
+  Ppo ppo(env.spec(), PpoConfig{}, 7);
+  OnPolicyCollector collector(env, 7);
+  const double before = testing_util::GreedyReturnOnPointEnv(*ppo.policy(), 20, 1000);
+  for (int it = 0; it < 40; ++it) ppo.Update(Collect(ppo, collector));
+  const double after = testing_util::GreedyReturnOnPointEnv(*ppo.policy(), 20, 1000);
+  std::printf("  PPO on the point task: greedy return %.2f -> %.2f\n", before, after);
+  EXPECT_LT(before, -20.0);
+  EXPECT_GT(after, -8.0);
+}
+
+TEST(PpoTest, EarlyStopsOnceKlExceeds1p5TimesTarget) {
+  PointEnv env;
+  PpoConfig cfg;
+  cfg.policy_lr = 1e-2;  // large steps: the KL limit binds
+  Ppo ppo(env.spec(), cfg, 3);
+  OnPolicyCollector collector(env, 3);
+  const PpoMetrics m = ppo.Update(Collect(ppo, collector));
+  EXPECT_LT(m.epochs, cfg.max_epochs);
+  EXPECT_GT(m.approx_kl, 1.5 * cfg.target_kl);  // the step that crossed the limit is kept
+}
+
+TEST(PpoTest, SameSeedGivesIdenticalMetricsForThreeIterations) {
+  auto run = [] {
+    PointEnv env;
+    Ppo ppo(env.spec(), PpoConfig{}, 11);
+    OnPolicyCollector collector(env, 11);
+    std::vector<double> out;
+    for (int it = 0; it < 3; ++it) {
+      const PpoMetrics m = ppo.Update(Collect(ppo, collector));
+      out.insert(out.end(), {m.policy_loss, m.value_loss, m.approx_kl, static_cast<double>(m.epochs)});
+    }
+    return out;
+  };
+  EXPECT_EQ(run(), run());
+}
+
+TEST(PpoTest, SaveLoadRoundTripGivesIdenticalActionsAndNextUpdate) {
+  PointEnv env;
+  Ppo a(env.spec(), PpoConfig{}, 5);
+  OnPolicyCollector collector(env, 5);
+  a.Update(Collect(a, collector));
+  const OnPolicyBatch batch = Collect(a, collector);
+  std::stringstream buffer;
+  {
+    torch::serialize::OutputArchive ar;
+    a.Save(ar);
+    ar.save_to(buffer);
+  }
+  Ppo b(env.spec(), PpoConfig{}, 99);
+  {
+    torch::serialize::InputArchive ar;
+    ar.load_from(buffer);
+    b.Load(ar);
+  }
+  const torch::Tensor obs = torch::randn({10, 2});
+  EXPECT_TRUE(torch::equal(a.policy()->forward(obs).mean, b.policy()->forward(obs).mean));
+  const PpoMetrics ma = a.Update(batch), mb = b.Update(batch);
+  EXPECT_EQ(ma.policy_loss, mb.policy_loss);
+  EXPECT_EQ(ma.value_loss, mb.value_loss);
+  EXPECT_EQ(ma.epochs, mb.epochs);
+}
+
+TEST(PpoConfigTest, ValidateNamesFieldAndValue) {
+  PpoConfig cfg;
+  cfg.clip = 0;
+  try {
+    cfg.Validate();
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("ppo.clip must be > 0, got 0"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace vild::rl

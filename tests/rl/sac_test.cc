@@ -1,0 +1,301 @@
+#include "vild/rl/sac.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#ifdef __GLIBC__
+#include <malloc.h>
+#endif
+
+#include "vild/env/registry.h"
+#include "vild/rl/replay_buffer.h"
+
+namespace vild::rl {
+namespace {
+
+// Warm-up and updates from step 100, small batches: fast enough for unit tests.
+SacConfig FastConfig() {
+  SacConfig cfg;
+  cfg.random_steps = 100;
+  cfg.update_after = 100;
+  cfg.replay_capacity = 5000;
+  cfg.batch_size = 64;
+  return cfg;
+}
+
+// Steps `sac` on `env` for `steps` steps (first reset seeded), returning the metrics of every update.
+std::vector<SacMetrics> RunSteps(Sac& sac, Env& env, int64_t steps, uint64_t seed) {
+  std::vector<double> obs(env.obs_dim()), next_obs(env.obs_dim()), action(env.act_dim()),
+      env_action(env.act_dim());
+  std::vector<SacMetrics> out;
+  env.Reset(obs, seed);
+  for (int64_t t = 0; t < steps; ++t) {
+    sac.Act(obs.data(), false, action.data());
+    ScaleAction(env.spec(), action.data(), env_action.data());
+    const StepResult r = env.Step(env_action, next_obs);
+    sac.Observe(obs.data(), action.data(), r.reward, next_obs.data(), r.terminated, r.truncated);
+    if (auto m = sac.MaybeUpdate(sac.num_steps())) out.push_back(*m);
+    if (r.terminated || r.truncated) {
+      env.Reset(obs);
+    } else {
+      obs = next_obs;
+    }
+  }
+  return out;
+}
+
+void ExpectSameMetrics(const SacMetrics& a, const SacMetrics& b, const std::string& where) {
+  EXPECT_EQ(a.critic_loss, b.critic_loss) << where;
+  EXPECT_EQ(a.actor_loss, b.actor_loss) << where;
+  EXPECT_EQ(a.ent_coef, b.ent_coef) << where;
+  EXPECT_EQ(a.ent_coef_loss, b.ent_coef_loss) << where;
+  EXPECT_EQ(a.q1_mean, b.q1_mean) << where;
+  EXPECT_EQ(a.log_prob_mean, b.log_prob_mean) << where;
+}
+
+// The key test: the paper's SAC settings (10001 random steps, updates from step 1000) swing the pendulum up
+// within 20000 env steps.
+TEST(SacTest, LearnsPendulumToBetterThanMinus250In20000Steps) {
+  torch::set_num_threads(1);
+#ifdef __GLIBC__
+  // Each update frees its activations at the heap top; glibc's default trim threshold hands that memory back
+  // to the kernel and faults it in again on the next update, which makes this test 2-3x slower.
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
+#endif
+  const auto start = std::chrono::steady_clock::now();
+  auto env = MakeEnv("Pendulum-v0");
+  auto eval_env = MakeEnv("Pendulum-v0");
+  Sac sac(env->spec(), SacConfig{}, 7);
+  const SacTrainResult result = TrainSac(sac, *env, 20000, 7, 2000, eval_env.get(), 10);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  ASSERT_EQ(result.eval_returns.size(), 10u);
+  for (size_t i = 0; i < result.eval_returns.size(); ++i) {
+    std::printf("[ SAC      ] step %6lld  eval return %8.1f\n", static_cast<long long>(result.eval_steps[i]),
+                result.eval_returns[i]);
+  }
+  std::printf("[ SAC      ] %lld updates, alpha %.4f, %.1f s\n", static_cast<long long>(sac.num_updates()),
+              sac.alpha(), seconds);
+  EXPECT_EQ(sac.num_updates(), 20000 - 1000 + 1);  // one per env step from step 1000 on
+  EXPECT_GE(result.eval_returns.back(), -250.0);
+}
+
+TEST(SacTest, SameSeedGivesIdenticalMetricsFor300Updates) {
+  torch::set_num_threads(1);
+  auto env_a = MakeEnv("Pendulum-v0");
+  auto env_b = MakeEnv("Pendulum-v0");
+  Sac a(env_a->spec(), FastConfig(), 3);
+  Sac b(env_b->spec(), FastConfig(), 3);
+  const std::vector<SacMetrics> ma = RunSteps(a, *env_a, 399, 11);
+  const std::vector<SacMetrics> mb = RunSteps(b, *env_b, 399, 11);
+  ASSERT_EQ(ma.size(), 300u);
+  ASSERT_EQ(mb.size(), 300u);
+  for (size_t i = 0; i < ma.size(); ++i) ExpectSameMetrics(ma[i], mb[i], "update " + std::to_string(i));
+  // A different seed must give a different run (the seed reaches network init and sampling).
+  auto env_c = MakeEnv("Pendulum-v0");
+  Sac c(env_c->spec(), FastConfig(), 4);
+  const std::vector<SacMetrics> mc = RunSteps(c, *env_c, 101, 11);
+  ASSERT_EQ(mc.size(), 2u);
+  EXPECT_NE(mc[0].critic_loss, ma[0].critic_loss);
+}
+
+TEST(SacTest, SaveLoadRoundTripGivesIdenticalActionsAndNextUpdate) {
+  torch::set_num_threads(1);
+  auto env = MakeEnv("Pendulum-v0");
+  Sac sac(env->spec(), FastConfig(), 5);
+  RunSteps(sac, *env, 300, 1);
+  ASSERT_EQ(sac.num_updates(), 201);
+
+  torch::serialize::OutputArchive out;
+  sac.Save(out);
+  std::stringstream stream;
+  out.save_to(stream);
+  Sac restored(env->spec(), FastConfig(), 99);  // another seed: everything must come from the archive
+  torch::serialize::InputArchive in;
+  in.load_from(stream);
+  restored.Load(in);
+
+  EXPECT_EQ(restored.num_steps(), sac.num_steps());
+  EXPECT_EQ(restored.num_updates(), sac.num_updates());
+  EXPECT_EQ(restored.alpha(), sac.alpha());
+  EXPECT_EQ(restored.replay().size(), sac.replay().size());
+  EXPECT_EQ(restored.replay().position(), sac.replay().position());
+  Rng obs_rng(17);
+  for (int i = 0; i < 10; ++i) {
+    const std::vector<double> obs = {obs_rng.Uniform(-1, 1), obs_rng.Uniform(-1, 1), obs_rng.Uniform(-8, 8)};
+    EXPECT_EQ(restored.Act(obs.data(), true), sac.Act(obs.data(), true)) << "observation " << i;
+  }
+  // Stochastic actions share the restored generator state.
+  const std::vector<double> obs = {0.3, -0.9, 1.5};
+  EXPECT_EQ(restored.Act(obs.data(), false), sac.Act(obs.data(), false));
+  // The next update samples the restored replay with the restored generator and steps the restored Adams.
+  const auto ma = sac.MaybeUpdate(sac.num_steps());
+  const auto mb = restored.MaybeUpdate(restored.num_steps());
+  ASSERT_TRUE(ma.has_value() && mb.has_value());
+  ExpectSameMetrics(*ma, *mb, "first update after load");
+  const auto ma2 = sac.MaybeUpdate(sac.num_steps());
+  const auto mb2 = restored.MaybeUpdate(restored.num_steps());
+  ExpectSameMetrics(*ma2, *mb2, "second update after load");
+}
+
+TEST(SacTest, WarmUpActionsAreUniformInUnitBoxAndUpdatesStartAtUpdateAfter) {
+  auto env = MakeEnv("Pendulum-v0");
+  SacConfig cfg = FastConfig();
+  cfg.random_steps = 10;
+  cfg.update_after = 20;
+  Sac sac(env->spec(), cfg, 1);
+  const std::vector<double> obs = {1.0, 0.0, 0.0};
+  for (int t = 0; t < 25; ++t) {
+    const std::vector<double> a = sac.Act(obs.data(), false);
+    ASSERT_EQ(a.size(), 1u);
+    EXPECT_GE(a[0], -1.0);
+    EXPECT_LE(a[0], 1.0);
+    const std::vector<double> g = sac.Act(obs.data(), true);
+    EXPECT_LE(std::abs(g[0]), std::tanh(1.0) + 1e-6);  // greedy tanh(tanh(.)) bound, as the reference
+    sac.Observe(obs.data(), a.data(), -1.0, obs.data(), false, false);
+    EXPECT_EQ(sac.MaybeUpdate(sac.num_steps()).has_value(), sac.num_steps() >= 20) << "step " << t;
+  }
+}
+
+TEST(SacTest, TruncationBootstrapsUnlessTimeoutAsTerminal) {
+  auto env = MakeEnv("Pendulum-v0");
+  const double obs[3] = {1, 0, 0}, action[1] = {0.5};
+  for (bool timeout_as_terminal : {false, true}) {
+    SacConfig cfg = FastConfig();
+    cfg.timeout_as_terminal = timeout_as_terminal;
+    Sac sac(env->spec(), cfg, 1);
+    sac.Observe(obs, action, -1.0, obs, false, false);
+    sac.Observe(obs, action, -1.0, obs, false, true);
+    sac.Observe(obs, action, -1.0, obs, true, false);
+    const ReplayBatch all = sac.replay().Gather(torch::arange(3, torch::kInt64));
+    EXPECT_EQ(all.mask[0].item<float>(), 1.0f);
+    EXPECT_EQ(all.mask[1].item<float>(), timeout_as_terminal ? 0.0f : 1.0f);
+    EXPECT_EQ(all.mask[2].item<float>(), 0.0f);
+  }
+}
+
+TEST(SacTest, RewardHookReplacesRewardsAtSampleTime) {
+  auto env = MakeEnv("Pendulum-v0");
+  Sac sac(env->spec(), FastConfig(), 1);
+  for (int i = 0; i < 5; ++i) {
+    const double obs[3] = {static_cast<double>(i), 0, 0}, action[1] = {0.1 * i};
+    sac.Observe(obs, action, -100.0, obs, false, false);
+  }
+  sac.set_reward_fn([](const torch::Tensor& obs, const torch::Tensor& act, const torch::Tensor&) {
+    return obs.select(1, 0) + act.select(1, 0);  // (B)
+  });
+  const ReplayBatch batch = sac.SampleBatch();
+  EXPECT_TRUE(torch::allclose(batch.reward, batch.obs.select(1, 0) + batch.action.select(1, 0)));
+  // The replay keeps the env rewards.
+  EXPECT_EQ(sac.replay().Gather(torch::arange(5, torch::kInt64)).reward.eq(-100.0f).all().item<bool>(), true);
+}
+
+TEST(SacConfigTest, ValidateNamesFieldAndValue) {
+  auto expect_error = [](SacConfig cfg, const std::string& needle) {
+    try {
+      cfg.Validate();
+      ADD_FAILURE() << "no error for " << needle;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+    }
+  };
+  SacConfig c;
+  c.tau = 1.5;
+  expect_error(c, "sac.tau must be in (0, 1], got 1.5");
+  c = SacConfig{};
+  c.gamma = -0.1;
+  expect_error(c, "sac.gamma");
+  c = SacConfig{};
+  c.batch_size = 0;
+  expect_error(c, "sac.batch_size must be >= 1, got 0");
+  c = SacConfig{};
+  c.replay_capacity = -3;
+  expect_error(c, "sac.replay_capacity");
+  c = SacConfig{};
+  c.critic_lr = 0;
+  expect_error(c, "sac.critic_lr");
+  c = SacConfig{};
+  c.hidden = {100, 0};
+  expect_error(c, "sac.hidden");
+  c = SacConfig{};
+  c.activation = "gelu";
+  expect_error(c, "sac.activation must be 'relu' or 'tanh', got 'gelu'");
+  EXPECT_NO_THROW(SacConfig{}.Validate());
+  // The constructor validates too.
+  auto env = MakeEnv("Pendulum-v0");
+  c = SacConfig{};
+  c.update_after = -1;
+  EXPECT_THROW(Sac(env->spec(), c, 1), std::invalid_argument);
+}
+
+TEST(ReplayBufferTest, SamplesOnlyFilledRowsAndRowsMatchStoredTransitions) {
+  ReplayBuffer buffer(10, 2, 1);
+  at::Generator gen = at::detail::createCPUGenerator(1);
+  EXPECT_THROW(buffer.Sample(4, gen), std::logic_error);
+  // Transition i: obs (i, -i), action 0.01 i, reward -i, next_obs (i + 0.5, 7), mask i % 2.
+  auto add = [&](int i) {
+    const double obs[2] = {double(i), -double(i)}, act[1] = {0.01 * i}, next[2] = {i + 0.5, 7.0};
+    buffer.Add(obs, act, -i, next, i % 2);
+  };
+  for (int i = 0; i < 3; ++i) add(i);
+  EXPECT_EQ(buffer.size(), 3);
+  auto check = [](const ReplayBatch& b, std::set<int> allowed) {
+    std::set<int> seen;
+    for (int64_t r = 0; r < b.size(); ++r) {
+      const int i = static_cast<int>(b.obs[r][0].item<float>());
+      ASSERT_TRUE(allowed.count(i)) << "row " << r << " holds transition " << i;
+      seen.insert(i);
+      EXPECT_EQ(b.obs[r][1].item<float>(), -float(i));
+      EXPECT_EQ(b.action[r][0].item<float>(), float(0.01 * i));
+      EXPECT_EQ(b.reward[r].item<float>(), -float(i));
+      EXPECT_EQ(b.next_obs[r][0].item<float>(), float(i + 0.5));
+      EXPECT_EQ(b.next_obs[r][1].item<float>(), 7.0f);
+      EXPECT_EQ(b.mask[r].item<float>(), float(i % 2));
+    }
+    EXPECT_EQ(seen, allowed);  // 500 draws with replacement reach every filled row
+  };
+  const ReplayBatch b = buffer.Sample(500, gen);
+  EXPECT_EQ(b.obs.sizes(), (std::vector<int64_t>{500, 2}));
+  EXPECT_EQ(b.action.sizes(), (std::vector<int64_t>{500, 1}));
+  EXPECT_EQ(b.reward.sizes(), (std::vector<int64_t>{500}));
+  EXPECT_EQ(b.mask.sizes(), (std::vector<int64_t>{500}));
+  check(b, {0, 1, 2});
+
+  // Past capacity the ring overwrites the oldest rows: transitions 5..14 remain.
+  for (int i = 3; i < 15; ++i) add(i);
+  EXPECT_EQ(buffer.size(), 10);
+  EXPECT_EQ(buffer.position(), 5);
+  std::set<int> last10;
+  for (int i = 5; i < 15; ++i) last10.insert(i);
+  check(buffer.Sample(500, gen), last10);
+
+  // Save/Load restores the filled rows, size and position.
+  torch::serialize::OutputArchive out;
+  buffer.Save(out);
+  std::stringstream stream;
+  out.save_to(stream);
+  torch::serialize::InputArchive in;
+  in.load_from(stream);
+  ReplayBuffer loaded(10, 2, 1);
+  loaded.Load(in);
+  EXPECT_EQ(loaded.size(), 10);
+  EXPECT_EQ(loaded.position(), 5);
+  const torch::Tensor all = torch::arange(10, torch::kInt64);
+  EXPECT_TRUE(torch::equal(loaded.Gather(all).obs, buffer.Gather(all).obs));
+  EXPECT_TRUE(torch::equal(loaded.Gather(all).mask, buffer.Gather(all).mask));
+  ReplayBuffer wrong(11, 2, 1);
+  std::stringstream stream2;
+  out.save_to(stream2);
+  torch::serialize::InputArchive in2;
+  in2.load_from(stream2);
+  EXPECT_THROW(wrong.Load(in2), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace vild::rl
