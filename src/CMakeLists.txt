@@ -28,16 +28,19 @@ vild_set_warnings(vild_env)
 
 # --- vild_learn: networks and RL (LibTorch). Torch's headers are heavy: one precompiled header for all. ---
 add_library(vild_learn
+  config/rl_config.cc
   nn/mlp.cc
   nn/policies.cc
+  rl/agent.cc
   rl/gae.cc
   rl/on_policy.cc
   rl/ppo.cc
+  rl/trainer.cc
   rl/trpo.cc
   rl/replay_buffer.cc
   rl/sac.cc)
 target_include_directories(vild_learn PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_include_directories(vild_learn SYSTEM PUBLIC ${TORCH_INCLUDE_DIRS})
-target_link_libraries(vild_learn PUBLIC vild_env ${TORCH_LIBRARIES})
+target_link_libraries(vild_learn PUBLIC vild_env ${TORCH_LIBRARIES} PRIVATE nlohmann_json::nlohmann_json yaml-cpp)
 target_precompile_headers(vild_learn PUBLIC <torch/torch.h>)
 vild_set_warnings(vild_learn)

@@ -20,7 +20,8 @@ gtest_discover_tests(vild_env_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS env)
 # One binary for the learning library (LibTorch), sharing the library's precompiled header.
 file(GLOB_RECURSE VILD_LEARN_TEST_SOURCES CONFIGURE_DEPENDS
      ${CMAKE_CURRENT_SOURCE_DIR}/nn/*_test.cc
-     ${CMAKE_CURRENT_SOURCE_DIR}/rl/*_test.cc)
+     ${CMAKE_CURRENT_SOURCE_DIR}/rl/*_test.cc
+     ${CMAKE_CURRENT_SOURCE_DIR}/config/*_test.cc)
 add_executable(vild_learn_tests ${VILD_LEARN_TEST_SOURCES} testing/torch_threads.cc)
 target_link_libraries(vild_learn_tests PRIVATE vild_learn GTest::gtest GTest::gtest_main)
 target_precompile_headers(vild_learn_tests REUSE_FROM vild_learn)

@@ -8,5 +8,6 @@ namespace vild::cli {
 void AddEnvsCommand(CLI::App& app);
 void AddDemoCommand(CLI::App& app);
 void AddBenchCommand(CLI::App& app);
+void AddRlCommands(CLI::App& app);
 
 }  // namespace vild::cli

@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   vild::cli::AddEnvsCommand(app);
   vild::cli::AddDemoCommand(app);
   vild::cli::AddBenchCommand(app);
+  vild::cli::AddRlCommands(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,6 +1,8 @@
 #include "vild/rl/on_policy.h"
 
+#include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 namespace vild::rl {
 
@@ -46,6 +48,26 @@ OnPolicyBatch OnPolicyCollector::Collect(nn::GaussianPolicyImpl& policy, int64_t
   batch.rewards = torch::from_blob(rewards.data(), {n}, options).clone();
   batch.next_obs = torch::from_blob(next_obs.data(), {n, obs_dim}, options).clone();
   return batch;
+}
+
+void OnPolicyCollector::Save(torch::serialize::OutputArchive& archive) const {
+  archive.write("collector_obs", torch::tensor(obs_, torch::kFloat64));
+  archive.write("collector_episode_return", torch::tensor(episode_return_, torch::kFloat64));
+  archive.write("collector_total_steps", torch::tensor(total_steps_, torch::kInt64));
+}
+
+void OnPolicyCollector::Load(torch::serialize::InputArchive& archive) {
+  torch::Tensor obs, ret, steps;
+  archive.read("collector_obs", obs);
+  archive.read("collector_episode_return", ret);
+  archive.read("collector_total_steps", steps);
+  if (obs.numel() != static_cast<int64_t>(obs_.size())) {
+    throw std::invalid_argument("checkpoint: collector observation has " + std::to_string(obs.numel()) +
+                                " entries, the env has obs_dim " + std::to_string(obs_.size()));
+  }
+  std::copy(obs.data_ptr<double>(), obs.data_ptr<double>() + obs.numel(), obs_.begin());
+  episode_return_ = ret.item<double>();
+  total_steps_ = steps.item<int64_t>();
 }
 
 double ExplainedVariance(const torch::Tensor& values, const torch::Tensor& returns) {

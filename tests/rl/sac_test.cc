@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #ifdef __GLIBC__
+#include <dlfcn.h>
 #include <malloc.h>
 #endif
 
@@ -19,6 +20,36 @@
 
 namespace vild::rl {
 namespace {
+
+// One thread for LibTorch and for OpenBLAS (torch::set_num_threads does not reach OpenBLAS's workers, which
+// spin on these small matrix products on a shared 2-core machine: ~1.6x slower), restored on scope exit so
+// the other tests in this binary find the process as it was.
+class OneCpuThread {
+ public:
+  OneCpuThread() : torch_threads_(torch::get_num_threads()) {
+    torch::set_num_threads(1);
+#ifdef __GLIBC__
+    get_ = reinterpret_cast<int (*)()>(dlsym(RTLD_DEFAULT, "openblas_get_num_threads"));
+    set_ = reinterpret_cast<void (*)(int)>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"));
+    if (get_ != nullptr && set_ != nullptr) {
+      blas_threads_ = get_();
+      set_(1);
+    }
+#endif
+  }
+  ~OneCpuThread() {
+    torch::set_num_threads(torch_threads_);
+    if (blas_threads_ > 0) set_(blas_threads_);
+  }
+  OneCpuThread(const OneCpuThread&) = delete;
+  OneCpuThread& operator=(const OneCpuThread&) = delete;
+
+ private:
+  int torch_threads_;
+  int blas_threads_ = 0;
+  int (*get_)() = nullptr;
+  void (*set_)(int) = nullptr;
+};
 
 // Warm-up and updates from step 100, small batches: fast enough for unit tests.
 SacConfig FastConfig() {
@@ -63,11 +94,14 @@ void ExpectSameMetrics(const SacMetrics& a, const SacMetrics& b, const std::stri
 // The key test: the paper's SAC settings (10001 random steps, updates from step 1000) swing the pendulum up
 // within 20000 env steps.
 TEST(SacTest, LearnsPendulumToBetterThanMinus250In20000Steps) {
-  torch::set_num_threads(1);
+  const OneCpuThread one_thread;
 #ifdef __GLIBC__
-  // Each update frees its activations at the heap top; glibc's default trim threshold hands that memory back
-  // to the kernel and faults it in again on the next update, which makes this test 2-3x slower.
+  // Each update frees its activations at the heap top; glibc's default trim threshold (128 KiB) hands that
+  // memory back to the kernel and faults it in again on the next update, which makes this test 2-3x slower.
   mallopt(M_TRIM_THRESHOLD, 256 << 20);
+  struct RestoreTrim {
+    ~RestoreTrim() { mallopt(M_TRIM_THRESHOLD, 128 << 10); }
+  } restore_trim;
 #endif
   const auto start = std::chrono::steady_clock::now();
   auto env = MakeEnv("Pendulum-v0");
@@ -87,7 +121,7 @@ TEST(SacTest, LearnsPendulumToBetterThanMinus250In20000Steps) {
 }
 
 TEST(SacTest, SameSeedGivesIdenticalMetricsFor300Updates) {
-  torch::set_num_threads(1);
+  const OneCpuThread one_thread;
   auto env_a = MakeEnv("Pendulum-v0");
   auto env_b = MakeEnv("Pendulum-v0");
   Sac a(env_a->spec(), FastConfig(), 3);
@@ -106,7 +140,7 @@ TEST(SacTest, SameSeedGivesIdenticalMetricsFor300Updates) {
 }
 
 TEST(SacTest, SaveLoadRoundTripGivesIdenticalActionsAndNextUpdate) {
-  torch::set_num_threads(1);
+  const OneCpuThread one_thread;
   auto env = MakeEnv("Pendulum-v0");
   Sac sac(env->spec(), FastConfig(), 5);
   RunSteps(sac, *env, 300, 1);

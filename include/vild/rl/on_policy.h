@@ -10,12 +10,9 @@
 
 #include "vild/env/env.h"
 #include "vild/nn/policies.h"
+#include "vild/rl/reward_fn.h"
 
 namespace vild::rl {
-
-// Replaces the env reward by a learned one: (obs, action, next_obs) -> (B) rewards.
-using RewardFn = std::function<torch::Tensor(const torch::Tensor& obs, const torch::Tensor& action,
-                                             const torch::Tensor& next_obs)>;
 
 struct OnPolicyBatch {
   torch::Tensor obs;       // (T, obs_dim) f32
@@ -37,6 +34,9 @@ class OnPolicyCollector {
   OnPolicyCollector(Env& env, uint64_t seed);
   OnPolicyBatch Collect(nn::GaussianPolicyImpl& policy, int64_t min_steps, at::Generator& gen);
   int64_t total_steps() const { return total_steps_; }
+  // The collector's own state (current observation, running return, step count); the env saves its own.
+  void Save(torch::serialize::OutputArchive& archive) const;
+  void Load(torch::serialize::InputArchive& archive);
 
  private:
   Env& env_;

@@ -50,6 +50,7 @@ class Ppo {
   PpoMetrics Update(const OnPolicyBatch& batch);
 
   nn::GaussianPolicy& policy() { return policy_; }
+  const nn::GaussianPolicy& policy() const { return policy_; }
   nn::ValueNet& value() { return value_; }
   at::Generator& generator() { return gen_; }
   const PpoConfig& config() const { return config_; }

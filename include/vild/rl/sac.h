@@ -16,15 +16,13 @@
 #include "vild/core/rng.h"
 #include "vild/env/env.h"
 #include "vild/nn/policies.h"
+#include "vild/rl/reward_fn.h"
 #include "vild/rl/replay_buffer.h"
 
 namespace vild::rl {
 
 // Replaces the env reward by a learned one: (obs, action, next_obs) -> (B) rewards. (Same alias as in
 // on_policy.h; a redeclaration of an identical alias is legal.)
-using RewardFn = std::function<torch::Tensor(const torch::Tensor& obs, const torch::Tensor& action,
-                                             const torch::Tensor& next_obs)>;
-
 struct SacConfig {
   double gamma = 0.99;                       // discount
   double tau = 0.005;                        // Polyak rate of the target critic and the target policy

@@ -65,6 +65,7 @@ class Trpo {
   torch::Tensor FisherVectorProduct(const torch::Tensor& obs, const torch::Tensor& v);
 
   nn::GaussianPolicy& policy() { return policy_; }
+  const nn::GaussianPolicy& policy() const { return policy_; }
   nn::ValueNet& value() { return value_; }
   at::Generator& generator() { return gen_; }
   const TrpoConfig& config() const { return config_; }

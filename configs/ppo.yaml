@@ -1,0 +1,19 @@
+# PPO hyper-parameters (the VILD reference code's; vild_method.md §2.3).
+default:
+  gamma: 0.99
+  gae_lambda: 0.97
+  min_batch_steps: 1000
+  clip: 0.2
+  max_epochs: 80
+  target_kl: 0.01
+  entropy_coef: 0.0001
+  policy_lr: 0.0003
+  value_lr: 0.0003
+  hidden: [100, 100]
+  activation: relu
+  steps: 5000000
+  eval_every: 5000
+  eval_episodes: 10
+  checkpoint_every: 50000
+LunarLanderContinuous-v2: {}
+HalfCheetah-v2: {}

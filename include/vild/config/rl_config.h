@@ -1,0 +1,34 @@
+#pragma once
+// Run configuration for `vild rl`: algorithm hyper-parameters from per-algorithm YAML files keyed by env id
+// (the RL-Zoo convention), then `key=value` overrides; every key and value is checked and named on error.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "vild/rl/agent.h"
+#include "vild/rl/trainer.h"
+
+namespace vild::config {
+
+struct RlRunConfig {
+  std::string algo;  // trpo | ppo | sac
+  std::string env;   // registry id
+  uint64_t seed = 0;
+  std::string inertia = "legacy";  // MuJoCo inertia mode
+  rl::TrainerConfig trainer;
+  rl::AgentConfigs agent;
+};
+
+// Defaults for `algo` on `env`: the struct defaults, then the file's `default:` section, then its `<env>:`
+// section. A missing file is an error; unknown keys or bad values name the file, section, key and value.
+RlRunConfig LoadRlConfig(const std::string& yaml_path, const std::string& algo, const std::string& env);
+// Applies "key=value" (the algorithm's field names, or trainer keys steps / eval_every / eval_episodes /
+// checkpoint_every, or inertia); throws std::invalid_argument naming the key or value.
+void ApplyOverride(RlRunConfig& config, const std::string& assignment);
+// The resolved configuration as YAML (written into the run directory).
+std::string ToYaml(const RlRunConfig& config);
+// Parses a YAML dump written by ToYaml back (used by --resume).
+RlRunConfig FromYaml(const std::string& yaml_text, const std::string& origin);
+
+}  // namespace vild::config

@@ -1,0 +1,74 @@
+#pragma once
+// Drives an Agent for N env steps with the paper's evaluation protocol and SB3's outputs: progress.csv with
+// SB3 key names, monitor.csv per training episode, evaluations every `eval_every` steps (10 greedy episodes
+// on a separate env instance), atomic checkpoints that resume bit-identically, and the best model by eval.
+
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <memory>
+#include <string>
+
+#include "vild/rl/agent.h"
+
+namespace vild::rl {
+
+struct TrainerConfig {
+  int64_t total_steps = 1000000;      // env steps to train for
+  int64_t eval_every = 10000;         // evaluate when the step count crosses a multiple (and at step 0)
+  int eval_episodes = 10;             // greedy episodes per evaluation
+  int64_t checkpoint_every = 100000;  // write checkpoint.pt when the step count crosses a multiple (0: only at the end)
+  std::string out_dir;                // run directory (created); empty: no files
+  void Validate() const;
+};
+
+// One line of progress for a console reporter (progress bar or plain lines), after each logged row.
+struct ProgressInfo {
+  int64_t steps = 0;
+  int64_t total_steps = 0;
+  double fps = 0.0;
+  double elapsed_s = 0.0;
+  double last_eval_return = 0.0;
+  bool has_eval = false;
+};
+
+class Trainer {
+ public:
+  // `eval_env` is a separate instance, seeded once and never reseeded (the reference code's protocol).
+  Trainer(const TrainerConfig& config, std::unique_ptr<Agent> agent, std::unique_ptr<Env> eval_env, uint64_t seed);
+
+  // Trains until total_steps; resumes from `out_dir/checkpoint.pt` when `resume` is true.
+  void Run(bool resume = false);
+  void set_progress_callback(std::function<void(const ProgressInfo&)> cb) { progress_ = std::move(cb); }
+
+  Agent& agent() { return *agent_; }
+  int64_t steps() const { return steps_; }
+  double best_eval_return() const { return best_eval_; }
+  const std::vector<std::pair<int64_t, double>>& eval_history() const { return evals_; }
+
+  void SaveCheckpoint(const std::string& path) const;
+  void LoadCheckpoint(const std::string& path);
+
+ private:
+  void Evaluate();
+  void WriteRow(const Metrics& train);
+
+  TrainerConfig config_;
+  std::unique_ptr<Agent> agent_;
+  std::unique_ptr<Env> eval_env_;
+  std::function<void(const ProgressInfo&)> progress_;
+  int64_t steps_ = 0;
+  int64_t iterations_ = 0;
+  int64_t episodes_ = 0;
+  int64_t next_eval_ = 0;
+  int64_t next_checkpoint_ = 0;
+  double elapsed_s_ = 0.0;  // training wall time before this process (resume) plus this process's
+  double best_eval_ = -1e300;
+  std::deque<double> recent_returns_;  // last 100 training episodes (rollout/ep_rew_mean)
+  std::deque<double> recent_lengths_;
+  std::vector<std::pair<int64_t, double>> evals_;
+  Metrics last_eval_;
+  std::vector<std::string> csv_keys_;
+};
+
+}  // namespace vild::rl

@@ -1,0 +1,264 @@
+#include "vild/config/rl_config.h"
+
+#include <functional>
+#include <sstream>
+#include <stdexcept>
+
+#include <yaml-cpp/yaml.h>
+
+namespace vild::config {
+
+namespace {
+
+// One settable field: its name, a parser from text and a printer.
+struct Field {
+  std::string name;
+  std::function<void(const std::string&)> set;
+  std::function<std::string()> get;
+};
+
+std::string Trim(const std::string& s) {
+  const size_t a = s.find_first_not_of(" \t"), b = s.find_last_not_of(" \t");
+  return a == std::string::npos ? "" : s.substr(a, b - a + 1);
+}
+
+Field Bind(const std::string& name, double& v) {
+  return {name,
+          [&v, name](const std::string& t) {
+            size_t used = 0;
+            double x = 0;
+            try {
+              x = std::stod(t, &used);
+            } catch (const std::exception&) {
+              used = 0;
+            }
+            if (used != t.size() || t.empty()) throw std::invalid_argument(name + ": '" + t + "' is not a number");
+            v = x;
+          },
+          [&v] {
+            std::ostringstream s;
+            s.precision(12);
+            s << v;
+            return s.str();
+          }};
+}
+
+template <typename Int>
+Field BindInt(const std::string& name, Int& v) {
+  return {name,
+          [&v, name](const std::string& t) {
+            size_t used = 0;
+            long long x = 0;
+            try {
+              // Accept integers written as floats (1e6), as YAML users do; reject fractions.
+              const double d = std::stod(t, &used);
+              if (used != t.size() || d != static_cast<double>(static_cast<long long>(d))) used = 0;
+              x = static_cast<long long>(d);
+            } catch (const std::exception&) {
+              used = 0;
+            }
+            if (used != t.size() || t.empty()) throw std::invalid_argument(name + ": '" + t + "' is not an integer");
+            v = static_cast<Int>(x);
+          },
+          [&v] { return std::to_string(v); }};
+}
+
+Field Bind(const std::string& name, bool& v) {
+  return {name,
+          [&v, name](const std::string& t) {
+            if (t == "true" || t == "1") {
+              v = true;
+            } else if (t == "false" || t == "0") {
+              v = false;
+            } else {
+              throw std::invalid_argument(name + ": '" + t + "' is not a boolean (true/false)");
+            }
+          },
+          [&v] { return std::string(v ? "true" : "false"); }};
+}
+
+Field Bind(const std::string& name, std::string& v) {
+  return {name, [&v](const std::string& t) { v = t; }, [&v] { return v; }};
+}
+
+Field Bind(const std::string& name, std::vector<int64_t>& v) {
+  return {name,
+          [&v, name](const std::string& t) {
+            std::string s = t;
+            if (!s.empty() && s.front() == '[') s = s.substr(1);
+            if (!s.empty() && s.back() == ']') s.pop_back();
+            std::vector<int64_t> out;
+            std::stringstream ss(s);
+            std::string item;
+            while (std::getline(ss, item, ',')) {
+              item = Trim(item);
+              size_t used = 0;
+              long long x = 0;
+              try {
+                x = std::stoll(item, &used);
+              } catch (const std::exception&) {
+                used = 0;
+              }
+              if (item.empty() || used != item.size() || x <= 0) {
+                throw std::invalid_argument(name + ": '" + t + "' is not a list of positive integers like [100, 100]");
+              }
+              out.push_back(x);
+            }
+            v = out;
+          },
+          [&v] {
+            std::string s = "[";
+            for (size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + std::to_string(v[i]);
+            return s + "]";
+          }};
+}
+
+std::vector<Field> AlgoFields(RlRunConfig& c) {
+  if (c.algo == "trpo") {
+    rl::TrpoConfig& t = c.agent.trpo;
+    return {Bind("gamma", t.gamma), Bind("gae_lambda", t.gae_lambda), BindInt("min_batch_steps", t.min_batch_steps),
+            Bind("max_kl", t.max_kl), Bind("damping", t.damping), BindInt("cg_iterations", t.cg_iterations),
+            Bind("cg_residual_tol", t.cg_residual_tol), BindInt("line_search_steps", t.line_search_steps),
+            Bind("accept_ratio", t.accept_ratio), Bind("max_kl_ratio", t.max_kl_ratio),
+            Bind("entropy_coef", t.entropy_coef), Bind("value_lr", t.value_lr), BindInt("value_epochs", t.value_epochs),
+            BindInt("value_batch", t.value_batch), Bind("hidden", t.hidden), Bind("activation", t.activation),
+            Bind("log_std_init", t.log_std_init), Bind("timeout_as_terminal", t.timeout_as_terminal)};
+  }
+  if (c.algo == "ppo") {
+    rl::PpoConfig& p = c.agent.ppo;
+    return {Bind("gamma", p.gamma), Bind("gae_lambda", p.gae_lambda), BindInt("min_batch_steps", p.min_batch_steps),
+            Bind("clip", p.clip), BindInt("max_epochs", p.max_epochs), Bind("target_kl", p.target_kl),
+            Bind("entropy_coef", p.entropy_coef), Bind("policy_lr", p.policy_lr), Bind("value_lr", p.value_lr),
+            Bind("hidden", p.hidden), Bind("activation", p.activation), Bind("log_std_init", p.log_std_init),
+            Bind("timeout_as_terminal", p.timeout_as_terminal)};
+  }
+  if (c.algo == "sac") {
+    rl::SacConfig& s = c.agent.sac;
+    return {Bind("gamma", s.gamma), Bind("tau", s.tau), BindInt("batch_size", s.batch_size),
+            BindInt("replay_capacity", s.replay_capacity), BindInt("update_after", s.update_after),
+            BindInt("random_steps", s.random_steps), Bind("actor_lr", s.actor_lr), Bind("critic_lr", s.critic_lr),
+            Bind("alpha_lr", s.alpha_lr), Bind("init_log_alpha", s.init_log_alpha),
+            Bind("target_entropy_scale", s.target_entropy_scale), Bind("policy_l2", s.policy_l2),
+            Bind("antithetic", s.antithetic), Bind("timeout_as_terminal", s.timeout_as_terminal),
+            Bind("hidden", s.hidden), Bind("activation", s.activation)};
+  }
+  throw std::invalid_argument("unknown algo '" + c.algo + "'; expected trpo, ppo or sac");
+}
+
+std::vector<Field> AllFields(RlRunConfig& c) {
+  std::vector<Field> f = {BindInt("steps", c.trainer.total_steps), BindInt("eval_every", c.trainer.eval_every),
+                          BindInt("eval_episodes", c.trainer.eval_episodes),
+                          BindInt("checkpoint_every", c.trainer.checkpoint_every), Bind("inertia", c.inertia)};
+  for (Field& a : AlgoFields(c)) f.push_back(std::move(a));
+  return f;
+}
+
+void Set(RlRunConfig& c, const std::string& key, const std::string& value, const std::string& where) {
+  std::string name = key;
+  if (name.rfind(c.algo + ".", 0) == 0) name = name.substr(c.algo.size() + 1);  // "trpo.max_kl" == "max_kl"
+  std::vector<Field> fields = AllFields(c);
+  for (Field& f : fields) {
+    if (f.name == name) {
+      try {
+        f.set(value);
+      } catch (const std::invalid_argument& e) {
+        throw std::invalid_argument(where + ": " + e.what());
+      }
+      return;
+    }
+  }
+  std::string known;
+  for (const Field& f : fields) known += (known.empty() ? "" : ", ") + f.name;
+  throw std::invalid_argument(where + ": unknown key '" + key + "' for " + c.algo + "; known keys: " + known);
+}
+
+std::string ScalarText(const YAML::Node& node) {
+  if (node.IsSequence()) {
+    std::string s = "[";
+    for (size_t i = 0; i < node.size(); ++i) s += (i ? "," : "") + node[i].as<std::string>();
+    return s + "]";
+  }
+  return node.as<std::string>();
+}
+
+void ApplySection(RlRunConfig& c, const YAML::Node& section, const std::string& where) {
+  if (!section) return;
+  if (!section.IsMap()) throw std::invalid_argument(where + " must be a mapping of key: value");
+  for (const auto& kv : section) {
+    const std::string key = kv.first.as<std::string>();
+    Set(c, key, ScalarText(kv.second), where + "." + key);
+  }
+}
+
+void ValidateAll(const RlRunConfig& c) {
+  c.trainer.Validate();
+  if (c.algo == "trpo") c.agent.trpo.Validate();
+  if (c.algo == "ppo") c.agent.ppo.Validate();
+  if (c.algo == "sac") c.agent.sac.Validate();
+  if (c.inertia != "legacy" && c.inertia != "modern") {
+    throw std::invalid_argument("inertia: '" + c.inertia + "' is unknown; expected legacy or modern");
+  }
+}
+
+}  // namespace
+
+RlRunConfig LoadRlConfig(const std::string& yaml_path, const std::string& algo, const std::string& env) {
+  RlRunConfig c;
+  c.algo = algo;
+  c.env = env;
+  AlgoFields(c);  // rejects an unknown algo early
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(yaml_path);
+  } catch (const YAML::BadFile&) {
+    throw std::invalid_argument("config file " + yaml_path + " does not exist or is unreadable");
+  } catch (const YAML::Exception& e) {
+    throw std::invalid_argument("config file " + yaml_path + ": " + e.what());
+  }
+  ApplySection(c, root["default"], yaml_path + ": default");
+  ApplySection(c, root[env], yaml_path + ": " + env);
+  ValidateAll(c);
+  return c;
+}
+
+void ApplyOverride(RlRunConfig& config, const std::string& assignment) {
+  const size_t eq = assignment.find('=');
+  if (eq == std::string::npos || eq == 0) {
+    throw std::invalid_argument("--set '" + assignment + "' must have the form key=value");
+  }
+  Set(config, Trim(assignment.substr(0, eq)), Trim(assignment.substr(eq + 1)), "--set " + assignment);
+  ValidateAll(config);
+}
+
+std::string ToYaml(const RlRunConfig& config) {
+  RlRunConfig c = config;
+  std::ostringstream out;
+  out << "algo: " << c.algo << "\nenv: " << c.env << "\nseed: " << c.seed << "\n";
+  for (const Field& f : AllFields(c)) out << f.name << ": " << f.get() << "\n";
+  return out.str();
+}
+
+RlRunConfig FromYaml(const std::string& yaml_text, const std::string& origin) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml_text);
+  } catch (const YAML::Exception& e) {
+    throw std::invalid_argument(origin + ": " + e.what());
+  }
+  RlRunConfig c;
+  if (!root["algo"] || !root["env"] || !root["seed"]) {
+    throw std::invalid_argument(origin + ": needs algo, env and seed");
+  }
+  c.algo = root["algo"].as<std::string>();
+  c.env = root["env"].as<std::string>();
+  c.seed = root["seed"].as<uint64_t>();
+  for (const auto& kv : root) {
+    const std::string key = kv.first.as<std::string>();
+    if (key == "algo" || key == "env" || key == "seed") continue;
+    Set(c, key, ScalarText(kv.second), origin + ": " + key);
+  }
+  ValidateAll(c);
+  return c;
+}
+
+}  // namespace vild::config

@@ -1,0 +1,337 @@
+#include "vild/rl/agent.h"
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <stdexcept>
+
+#include <nlohmann/json.hpp>
+
+namespace vild::rl {
+
+namespace {
+
+void ScaleToEnv(const EnvSpec& spec, const float* unit, double* env_action) {
+  for (int i = 0; i < spec.act_dim(); ++i) env_action[i] = unit[i] * std::abs(spec.action_space.high[i]);
+}
+
+Metrics ToMetrics(const TrpoMetrics& m) {
+  return {{"train/surrogate_before", m.surrogate_before}, {"train/surrogate_after", m.surrogate_after},
+          {"train/approx_kl", m.kl},                      {"train/entropy_loss", -m.entropy},
+          {"train/value_loss", m.value_loss},             {"train/explained_variance", m.explained_variance},
+          {"train/step_fraction", m.step_fraction},       {"train/line_search_evals", double(m.line_search_evals)},
+          {"train/std", m.std_mean}};
+}
+
+Metrics ToMetrics(const PpoMetrics& m) {
+  return {{"train/policy_gradient_loss", m.policy_loss}, {"train/value_loss", m.value_loss},
+          {"train/approx_kl", m.approx_kl},             {"train/clip_fraction", m.clip_fraction},
+          {"train/entropy_loss", -m.entropy},           {"train/explained_variance", m.explained_variance},
+          {"train/n_epochs", double(m.epochs)},         {"train/std", m.std_mean}};
+}
+
+Metrics ToMetrics(const SacMetrics& m) {
+  return {{"train/critic_loss", m.critic_loss},     {"train/actor_loss", m.actor_loss},
+          {"train/ent_coef", m.ent_coef},           {"train/ent_coef_loss", m.ent_coef_loss},
+          {"train/q1_mean", m.q1_mean},             {"train/log_prob_mean", m.log_prob_mean}};
+}
+
+template <typename M>
+std::vector<std::string> KeysOf() {
+  std::vector<std::string> keys;
+  for (const auto& kv : ToMetrics(M{})) keys.push_back(kv.first);
+  return keys;
+}
+
+nlohmann::json PolicyMeta(const std::string& algo, const EnvSpec& spec, const std::vector<int64_t>& hidden,
+                          const std::string& activation) {
+  return {{"format", "vild-policy"}, {"version", 1},        {"algo", algo},        {"env", spec.id},
+          {"obs_dim", spec.obs_dim()}, {"act_dim", spec.act_dim()}, {"hidden", hidden}, {"activation", activation}};
+}
+
+// TRPO and PPO: collect one batch, apply the reward hook, update.
+template <typename Algo, typename Config>
+class OnPolicyAgent final : public Agent {
+ public:
+  OnPolicyAgent(std::string algo, std::unique_ptr<Env> env, const Config& config, uint64_t seed)
+      : algo_(std::move(algo)), env_(std::move(env)), impl_(env_->spec(), config, seed), collector_(*env_, seed) {}
+
+  const std::string& algo() const override { return algo_; }
+
+  IterationResult Iterate() override {
+    OnPolicyBatch batch = collector_.Collect(*impl_.policy(), impl_.config().min_batch_steps, impl_.generator());
+    if (reward_fn_) {
+      torch::NoGradGuard no_grad;
+      batch.rewards = reward_fn_(batch.obs, batch.actions, batch.next_obs).reshape({-1}).to(torch::kFloat32);
+    }
+    IterationResult r;
+    r.steps = batch.size();
+    r.metrics = ToMetrics(impl_.Update(batch));
+    r.episode_returns = std::move(batch.episode_returns);
+    r.episode_lengths = std::move(batch.episode_lengths);
+    return r;
+  }
+
+  std::vector<std::string> MetricKeys() const override {
+    return KeysOf<decltype(std::declval<Algo&>().Update(std::declval<const OnPolicyBatch&>()))>();
+  }
+
+  void ActGreedy(const double* obs, double* env_action) override {
+    torch::NoGradGuard no_grad;
+    const int obs_dim = env_->obs_dim();
+    torch::Tensor o = torch::empty({1, obs_dim});  // (1, obs_dim)
+    for (int i = 0; i < obs_dim; ++i) o.data_ptr<float>()[i] = static_cast<float>(obs[i]);
+    const torch::Tensor a = impl_.policy()->forward(o).mean.contiguous();  // (1, act_dim)
+    ScaleToEnv(env_->spec(), a.data_ptr<float>(), env_action);
+  }
+
+  void set_reward_fn(RewardFn fn) override { reward_fn_ = std::move(fn); }
+
+  void Save(torch::serialize::OutputArchive& archive) const override {
+    torch::serialize::OutputArchive algo;
+    impl_.Save(algo);
+    archive.write("algorithm", algo);
+    WriteEnvState(archive, "train_env", env_->GetState());
+    collector_.Save(archive);
+  }
+
+  void Load(torch::serialize::InputArchive& archive) override {
+    torch::serialize::InputArchive algo;
+    archive.read("algorithm", algo);
+    impl_.Load(algo);
+    env_->SetState(ReadEnvState(archive, "train_env"));
+    collector_.Load(archive);
+  }
+
+  void SavePolicy(torch::serialize::OutputArchive& archive) const override {
+    const auto& c = impl_.config();
+    archive.write("meta", c10::IValue(PolicyMeta(algo_, env_->spec(), c.hidden, c.activation).dump()));
+    torch::serialize::OutputArchive policy;
+    impl_.policy()->save(policy);
+    archive.write("policy", policy);
+  }
+
+ private:
+  std::string algo_;
+  std::unique_ptr<Env> env_;
+  Algo impl_;
+  OnPolicyCollector collector_;
+  RewardFn reward_fn_;
+};
+
+// SAC: one env step per iteration, one update per step after the warm-up.
+class SacAgent final : public Agent {
+ public:
+  SacAgent(std::unique_ptr<Env> env, const SacConfig& config, uint64_t seed)
+      : env_(std::move(env)), sac_(env_->spec(), config, seed), obs_(env_->obs_dim()), next_obs_(env_->obs_dim()),
+        action_(env_->act_dim()), env_action_(env_->act_dim()) {
+    env_->Reset(Span<double>(obs_), seed);
+  }
+
+  const std::string& algo() const override { return algo_; }
+
+  IterationResult Iterate() override {
+    IterationResult r;
+    sac_.Act(obs_.data(), /*deterministic=*/false, action_.data());
+    for (int i = 0; i < env_->act_dim(); ++i) env_action_[i] = action_[i] * std::abs(env_->spec().action_space.high[i]);
+    const StepResult s = env_->Step(Span<const double>(env_action_), Span<double>(next_obs_));
+    ++total_steps_;
+    r.steps = 1;
+    sac_.Observe(obs_.data(), action_.data(), s.reward, next_obs_.data(), s.terminated, s.truncated);
+    episode_return_ += s.reward;
+    if (s.terminated || s.truncated) {
+      r.episode_returns.push_back(episode_return_);
+      r.episode_lengths.push_back(env_->elapsed_steps());
+      episode_return_ = 0.0;
+      env_->Reset(Span<double>(obs_));
+    } else {
+      obs_.swap(next_obs_);
+    }
+    if (auto m = sac_.MaybeUpdate(total_steps_)) r.metrics = ToMetrics(*m);
+    return r;
+  }
+
+  std::vector<std::string> MetricKeys() const override { return KeysOf<SacMetrics>(); }
+
+  void ActGreedy(const double* obs, double* env_action) override {
+    std::vector<double> a = sac_.Act(obs, /*deterministic=*/true);
+    for (int i = 0; i < env_->act_dim(); ++i) env_action[i] = a[i] * std::abs(env_->spec().action_space.high[i]);
+  }
+
+  void set_reward_fn(RewardFn fn) override { sac_.set_reward_fn(std::move(fn)); }
+
+  void Save(torch::serialize::OutputArchive& archive) const override {
+    torch::serialize::OutputArchive algo;
+    sac_.Save(algo);
+    archive.write("algorithm", algo);
+    WriteEnvState(archive, "train_env", env_->GetState());
+    archive.write("agent_obs", torch::tensor(obs_, torch::kFloat64));
+    archive.write("agent_episode_return", torch::tensor(episode_return_, torch::kFloat64));
+    archive.write("agent_total_steps", torch::tensor(total_steps_, torch::kInt64));
+  }
+
+  void Load(torch::serialize::InputArchive& archive) override {
+    torch::serialize::InputArchive algo;
+    archive.read("algorithm", algo);
+    sac_.Load(algo);
+    env_->SetState(ReadEnvState(archive, "train_env"));
+    torch::Tensor obs, ret, steps;
+    archive.read("agent_obs", obs);
+    archive.read("agent_episode_return", ret);
+    archive.read("agent_total_steps", steps);
+    std::copy(obs.data_ptr<double>(), obs.data_ptr<double>() + obs_.size(), obs_.begin());
+    episode_return_ = ret.item<double>();
+    total_steps_ = steps.item<int64_t>();
+  }
+
+  void SavePolicy(torch::serialize::OutputArchive& archive) const override {
+    const auto& c = sac_.config();
+    archive.write("meta", c10::IValue(PolicyMeta(algo_, env_->spec(), c.hidden, c.activation).dump()));
+    torch::serialize::OutputArchive policy;
+    const_cast<Sac&>(sac_).policy()->save(policy);
+    archive.write("policy", policy);
+  }
+
+ private:
+  std::string algo_ = "sac";
+  std::unique_ptr<Env> env_;
+  Sac sac_;
+  std::vector<double> obs_, next_obs_, action_, env_action_;
+  double episode_return_ = 0.0;
+  int64_t total_steps_ = 0;
+};
+
+class GaussianRunner final : public PolicyRunner {
+ public:
+  GaussianRunner(nn::GaussianPolicy policy, EnvSpec spec) : policy_(std::move(policy)), spec_(std::move(spec)) {}
+  void ActGreedy(const double* obs, double* env_action) override {
+    torch::NoGradGuard no_grad;
+    torch::Tensor o = torch::empty({1, spec_.obs_dim()});
+    for (int i = 0; i < spec_.obs_dim(); ++i) o.data_ptr<float>()[i] = static_cast<float>(obs[i]);
+    const torch::Tensor a = policy_->forward(o).mean.contiguous();
+    ScaleToEnv(spec_, a.data_ptr<float>(), env_action);
+  }
+
+ private:
+  nn::GaussianPolicy policy_;
+  EnvSpec spec_;
+};
+
+class SquashedRunner final : public PolicyRunner {
+ public:
+  SquashedRunner(nn::SquashedGaussianPolicy policy, EnvSpec spec) : policy_(std::move(policy)), spec_(std::move(spec)) {}
+  void ActGreedy(const double* obs, double* env_action) override {
+    torch::NoGradGuard no_grad;
+    torch::Tensor o = torch::empty({1, spec_.obs_dim()});
+    for (int i = 0; i < spec_.obs_dim(); ++i) o.data_ptr<float>()[i] = static_cast<float>(obs[i]);
+    const torch::Tensor a = policy_->Greedy(o).contiguous();
+    ScaleToEnv(spec_, a.data_ptr<float>(), env_action);
+  }
+
+ private:
+  nn::SquashedGaussianPolicy policy_;
+  EnvSpec spec_;
+};
+
+}  // namespace
+
+std::unique_ptr<Agent> MakeAgent(const std::string& algo, std::unique_ptr<Env> env, const AgentConfigs& configs,
+                                 uint64_t seed) {
+  if (algo == "trpo") return std::make_unique<OnPolicyAgent<Trpo, TrpoConfig>>("trpo", std::move(env), configs.trpo, seed);
+  if (algo == "ppo") return std::make_unique<OnPolicyAgent<Ppo, PpoConfig>>("ppo", std::move(env), configs.ppo, seed);
+  if (algo == "sac") return std::make_unique<SacAgent>(std::move(env), configs.sac, seed);
+  throw std::invalid_argument("unknown algo '" + algo + "'; expected trpo, ppo or sac");
+}
+
+void SavePolicyFile(const Agent& agent, const std::string& path) {
+  torch::serialize::OutputArchive archive;
+  agent.SavePolicy(archive);
+  const std::string tmp = path + ".tmp";
+  archive.save_to(tmp);
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) throw std::runtime_error("cannot move " + tmp + " to " + path);
+}
+
+std::unique_ptr<PolicyRunner> LoadPolicyFile(const std::string& path, const EnvSpec& spec) {
+  if (!std::ifstream(path)) throw std::invalid_argument("policy file " + path + " does not exist or is unreadable");
+  torch::serialize::InputArchive archive;
+  try {
+    archive.load_from(path);
+  } catch (const c10::Error& e) {
+    throw std::invalid_argument("policy file " + path + " is not a vild policy archive: " + e.what_without_backtrace());
+  }
+  c10::IValue meta_value;
+  if (!archive.try_read("meta", meta_value) || !meta_value.isString()) {
+    throw std::invalid_argument("policy file " + path + " has no 'meta' entry");
+  }
+  const nlohmann::json meta = nlohmann::json::parse(meta_value.toStringRef());
+  if (meta.value("obs_dim", -1) != spec.obs_dim() || meta.value("act_dim", -1) != spec.act_dim()) {
+    throw std::invalid_argument("policy file " + path + " is for " + meta.value("env", std::string("?")) + " (obs " +
+                                std::to_string(meta.value("obs_dim", -1)) + ", act " +
+                                std::to_string(meta.value("act_dim", -1)) + "), not " + spec.id + " (obs " +
+                                std::to_string(spec.obs_dim()) + ", act " + std::to_string(spec.act_dim()) + ")");
+  }
+  nn::PolicyOptions o{spec.obs_dim(), spec.act_dim(), meta.at("hidden").get<std::vector<int64_t>>(),
+                      nn::ParseActivation(meta.at("activation").get<std::string>()), 0.0};
+  torch::serialize::InputArchive policy;
+  archive.read("policy", policy);
+  const std::string algo = meta.at("algo").get<std::string>();
+  if (algo == "sac") {
+    nn::SquashedGaussianPolicy p(o);
+    p->load(policy);
+    return std::make_unique<SquashedRunner>(p, spec);
+  }
+  nn::GaussianPolicy p(o);
+  p->load(policy);
+  return std::make_unique<GaussianRunner>(p, spec);
+}
+
+void WriteEnvState(torch::serialize::OutputArchive& archive, const std::string& key, const EnvState& state) {
+  archive.write(key + "_physics", torch::tensor(state.physics, torch::kFloat64));
+  std::vector<int64_t> words;
+  for (uint64_t w : state.rng) words.push_back(static_cast<int64_t>(w));
+  words.push_back(state.elapsed_steps);
+  words.push_back(state.needs_reset ? 1 : 0);
+  archive.write(key + "_counters", torch::tensor(words, torch::kInt64));
+}
+
+EnvState ReadEnvState(torch::serialize::InputArchive& archive, const std::string& key) {
+  torch::Tensor physics, counters;
+  archive.read(key + "_physics", physics);
+  archive.read(key + "_counters", counters);
+  EnvState s;
+  s.physics.assign(physics.data_ptr<double>(), physics.data_ptr<double>() + physics.numel());
+  const int64_t* c = counters.data_ptr<int64_t>();
+  for (size_t i = 0; i < s.rng.size(); ++i) s.rng[i] = static_cast<uint64_t>(c[i]);
+  s.elapsed_steps = c[s.rng.size()];
+  s.needs_reset = c[s.rng.size() + 1] != 0;
+  return s;
+}
+
+EvalResult EvaluateGreedy(const std::function<void(const double*, double*)>& act, Env& env, int episodes) {
+  EvalResult r;
+  std::vector<double> obs(env.obs_dim()), action(env.act_dim());
+  double length_sum = 0.0;
+  for (int e = 0; e < episodes; ++e) {
+    env.Reset(Span<double>(obs));
+    double ret = 0.0;
+    StepResult s;
+    do {
+      act(obs.data(), action.data());
+      s = env.Step(Span<const double>(action), Span<double>(obs));
+      ret += s.reward;
+    } while (!s.terminated && !s.truncated);
+    r.returns.push_back(ret);
+    length_sum += static_cast<double>(env.elapsed_steps());
+  }
+  double mean = 0.0;
+  for (double x : r.returns) mean += x;
+  mean /= episodes;
+  double var = 0.0;
+  for (double x : r.returns) var += (x - mean) * (x - mean);
+  r.mean_return = mean;
+  r.std_error = std::sqrt(var / episodes) / std::sqrt(static_cast<double>(episodes));
+  r.mean_length = length_sum / episodes;
+  return r;
+}
+
+}  // namespace vild::rl

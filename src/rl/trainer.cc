@@ -1,0 +1,233 @@
+#include "vild/rl/trainer.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+#include <nlohmann/json.hpp>
+
+namespace vild::rl {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+namespace fs = std::filesystem;
+
+double Mean(const std::deque<double>& v) {
+  if (v.empty()) return std::nan("");
+  double s = 0.0;
+  for (double x : v) s += x;
+  return s / static_cast<double>(v.size());
+}
+
+std::string FormatValue(double v) {
+  if (std::isnan(v)) return "";
+  std::ostringstream s;
+  s.precision(10);
+  s << v;
+  return s.str();
+}
+
+// Keeps the lines of a CSV file whose first column (total steps) is <= steps, and the header lines.
+void TruncateCsv(const std::string& path, int64_t steps, int header_lines) {
+  std::ifstream in(path);
+  if (!in) return;
+  std::vector<std::string> kept;
+  std::string line;
+  for (int i = 0; std::getline(in, line); ++i) {
+    if (i < header_lines) {
+      kept.push_back(line);
+      continue;
+    }
+    const std::string first = line.substr(0, line.find(','));
+    if (!first.empty() && std::stoll(first) <= steps) kept.push_back(line);
+  }
+  in.close();
+  std::ofstream out(path, std::ios::trunc);
+  for (const std::string& l : kept) out << l << "\n";
+}
+
+void AppendLine(const std::string& path, const std::string& line) {
+  std::ofstream out(path, std::ios::app);
+  if (!out) throw std::runtime_error("cannot write " + path);
+  out << line << "\n";
+}
+
+}  // namespace
+
+void TrainerConfig::Validate() const {
+  if (total_steps < 1) throw std::invalid_argument("steps must be >= 1, got " + std::to_string(total_steps));
+  if (eval_every < 1) throw std::invalid_argument("eval_every must be >= 1, got " + std::to_string(eval_every));
+  if (eval_episodes < 1) throw std::invalid_argument("eval_episodes must be >= 1, got " + std::to_string(eval_episodes));
+  if (checkpoint_every < 0) {
+    throw std::invalid_argument("checkpoint_every must be >= 0, got " + std::to_string(checkpoint_every));
+  }
+}
+
+Trainer::Trainer(const TrainerConfig& config, std::unique_ptr<Agent> agent, std::unique_ptr<Env> eval_env,
+                 uint64_t seed)
+    : config_(config), agent_(std::move(agent)), eval_env_(std::move(eval_env)) {
+  config_.Validate();
+  eval_env_->Seed(seed);  // seeded like the training env and never reseeded (the reference protocol)
+  csv_keys_ = {"time/total_timesteps", "time/iterations", "time/episodes", "time/fps", "time/time_elapsed",
+               "rollout/ep_rew_mean", "rollout/ep_len_mean", "eval/mean_reward", "eval/std_error",
+               "eval/mean_ep_length"};
+  for (const std::string& k : agent_->MetricKeys()) csv_keys_.push_back(k);
+}
+
+void Trainer::Evaluate() {
+  const EvalResult e = EvaluateGreedy([this](const double* o, double* a) { agent_->ActGreedy(o, a); }, *eval_env_,
+                                      config_.eval_episodes);
+  last_eval_ = {{"eval/mean_reward", e.mean_return}, {"eval/std_error", e.std_error},
+                {"eval/mean_ep_length", e.mean_length}};
+  evals_.emplace_back(steps_, e.mean_return);
+  if (e.mean_return > best_eval_) {
+    best_eval_ = e.mean_return;
+    if (!config_.out_dir.empty()) SavePolicyFile(*agent_, config_.out_dir + "/best_model.pt");
+  }
+}
+
+void Trainer::WriteRow(const Metrics& train) {
+  std::map<std::string, double> row = {{"time/total_timesteps", double(steps_)},
+                                       {"time/iterations", double(iterations_)},
+                                       {"time/episodes", double(episodes_)},
+                                       {"time/fps", elapsed_s_ > 0 ? steps_ / elapsed_s_ : 0.0},
+                                       {"time/time_elapsed", elapsed_s_},
+                                       {"rollout/ep_rew_mean", Mean(recent_returns_)},
+                                       {"rollout/ep_len_mean", Mean(recent_lengths_)}};
+  for (const auto& kv : last_eval_) row[kv.first] = kv.second;
+  for (const auto& kv : train) row[kv.first] = kv.second;
+  if (!config_.out_dir.empty()) {
+    std::string line;
+    for (size_t i = 0; i < csv_keys_.size(); ++i) {
+      auto it = row.find(csv_keys_[i]);
+      line += (i ? "," : "") + (it == row.end() ? std::string() : FormatValue(it->second));
+    }
+    AppendLine(config_.out_dir + "/progress.csv", line);
+  }
+  if (progress_) {
+    ProgressInfo p{steps_, config_.total_steps, row["time/fps"], elapsed_s_,
+                   evals_.empty() ? 0.0 : evals_.back().second, !evals_.empty()};
+    progress_(p);
+  }
+}
+
+void Trainer::Run(bool resume) {
+  const std::string dir = config_.out_dir;
+  if (!dir.empty()) fs::create_directories(dir);
+  if (resume) {
+    if (dir.empty()) throw std::invalid_argument("resume needs a run directory");
+    LoadCheckpoint(dir + "/checkpoint.pt");
+    TruncateCsv(dir + "/progress.csv", steps_, 1);  // rows written after the checkpoint are redone
+    TruncateCsv(dir + "/monitor.csv", steps_, 2);
+  } else if (!dir.empty()) {
+    std::string header;
+    for (size_t i = 0; i < csv_keys_.size(); ++i) header += (i ? "," : "") + csv_keys_[i];
+    std::ofstream(dir + "/progress.csv", std::ios::trunc) << header << "\n";
+    const nlohmann::json monitor_header = {{"env_id", eval_env_->spec().id}};
+    std::ofstream(dir + "/monitor.csv", std::ios::trunc) << "#" << monitor_header.dump() << "\n"
+                                                         << "total_steps,r,l,t\n";
+    next_eval_ = 0;
+    next_checkpoint_ = config_.checkpoint_every;
+  }
+  const auto start = Clock::now();
+  const double elapsed_before = elapsed_s_;
+  Metrics last_train;
+  while (steps_ < config_.total_steps) {
+    if (steps_ >= next_eval_) {  // before this step's update, so step 0 evaluates the untrained policy
+      Evaluate();
+      elapsed_s_ = elapsed_before + std::chrono::duration<double>(Clock::now() - start).count();
+      WriteRow(last_train);
+      while (next_eval_ <= steps_) next_eval_ += config_.eval_every;
+    }
+    IterationResult r = agent_->Iterate();
+    steps_ += r.steps;
+    ++iterations_;
+    if (!r.metrics.empty()) last_train = r.metrics;
+    elapsed_s_ = elapsed_before + std::chrono::duration<double>(Clock::now() - start).count();
+    for (size_t i = 0; i < r.episode_returns.size(); ++i) {
+      ++episodes_;
+      recent_returns_.push_back(r.episode_returns[i]);
+      recent_lengths_.push_back(double(r.episode_lengths[i]));
+      if (recent_returns_.size() > 100) recent_returns_.pop_front(), recent_lengths_.pop_front();
+      if (!dir.empty()) {
+        AppendLine(dir + "/monitor.csv", std::to_string(steps_) + "," + FormatValue(r.episode_returns[i]) + "," +
+                                             std::to_string(r.episode_lengths[i]) + "," + FormatValue(elapsed_s_));
+      }
+    }
+    if (!dir.empty() && config_.checkpoint_every > 0 && steps_ >= next_checkpoint_ && steps_ < config_.total_steps) {
+      SaveCheckpoint(dir + "/checkpoint.pt");
+      while (next_checkpoint_ <= steps_) next_checkpoint_ += config_.checkpoint_every;
+    }
+  }
+  if (steps_ >= next_eval_) {  // the final policy, when it falls on the schedule (eval_every divides steps)
+    Evaluate();
+    WriteRow(last_train);
+    while (next_eval_ <= steps_) next_eval_ += config_.eval_every;
+  }
+  if (!dir.empty()) {
+    SaveCheckpoint(dir + "/checkpoint.pt");
+    SavePolicyFile(*agent_, dir + "/policy.pt");
+  }
+}
+
+void Trainer::SaveCheckpoint(const std::string& path) const {
+  torch::serialize::OutputArchive archive, agent;
+  agent_->Save(agent);
+  archive.write("agent", agent);
+  WriteEnvState(archive, "eval_env", eval_env_->GetState());
+  archive.write("trainer_counters",
+                torch::tensor(std::vector<int64_t>{steps_, iterations_, episodes_, next_eval_, next_checkpoint_}));
+  archive.write("trainer_elapsed", torch::tensor(elapsed_s_, torch::kFloat64));
+  archive.write("trainer_best_eval", torch::tensor(best_eval_, torch::kFloat64));
+  archive.write("trainer_recent_returns", torch::tensor(std::vector<double>(recent_returns_.begin(), recent_returns_.end()), torch::kFloat64));
+  archive.write("trainer_recent_lengths", torch::tensor(std::vector<double>(recent_lengths_.begin(), recent_lengths_.end()), torch::kFloat64));
+  std::vector<double> evals;
+  for (const auto& e : evals_) evals.insert(evals.end(), {double(e.first), e.second});
+  archive.write("trainer_evals", torch::tensor(evals, torch::kFloat64));
+  std::vector<double> last_eval;
+  for (const auto& kv : last_eval_) last_eval.push_back(kv.second);
+  archive.write("trainer_last_eval", torch::tensor(last_eval, torch::kFloat64));
+  const std::string tmp = path + ".tmp";
+  archive.save_to(tmp);  // then rename: a crash never leaves a partial checkpoint
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) throw std::runtime_error("cannot move " + tmp + " to " + path);
+}
+
+void Trainer::LoadCheckpoint(const std::string& path) {
+  if (!std::ifstream(path)) throw std::invalid_argument("checkpoint " + path + " does not exist");
+  torch::serialize::InputArchive archive, agent;
+  archive.load_from(path);
+  archive.read("agent", agent);
+  agent_->Load(agent);
+  eval_env_->SetState(ReadEnvState(archive, "eval_env"));
+  torch::Tensor counters, elapsed, best, returns, lengths, evals, last_eval;
+  archive.read("trainer_counters", counters);
+  archive.read("trainer_elapsed", elapsed);
+  archive.read("trainer_best_eval", best);
+  archive.read("trainer_recent_returns", returns);
+  archive.read("trainer_recent_lengths", lengths);
+  archive.read("trainer_evals", evals);
+  archive.read("trainer_last_eval", last_eval);
+  const int64_t* c = counters.data_ptr<int64_t>();
+  steps_ = c[0], iterations_ = c[1], episodes_ = c[2], next_eval_ = c[3], next_checkpoint_ = c[4];
+  elapsed_s_ = elapsed.item<double>();
+  best_eval_ = best.item<double>();
+  recent_returns_.assign(returns.data_ptr<double>(), returns.data_ptr<double>() + returns.numel());
+  recent_lengths_.assign(lengths.data_ptr<double>(), lengths.data_ptr<double>() + lengths.numel());
+  evals_.clear();
+  for (int64_t i = 0; i + 1 < evals.numel(); i += 2) {
+    evals_.emplace_back(static_cast<int64_t>(evals.data_ptr<double>()[i]), evals.data_ptr<double>()[i + 1]);
+  }
+  last_eval_.clear();
+  if (last_eval.numel() == 3) {
+    const double* v = last_eval.data_ptr<double>();
+    last_eval_ = {{"eval/mean_reward", v[0]}, {"eval/std_error", v[1]}, {"eval/mean_ep_length", v[2]}};
+  }
+}
+
+}  // namespace vild::rl

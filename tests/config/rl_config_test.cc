@@ -1,0 +1,79 @@
+#include "vild/config/rl_config.h"
+
+#include <filesystem>
+#include <fstream>
+
+#include <gtest/gtest.h>
+
+namespace vild::config {
+namespace {
+
+std::string WriteFile(const std::string& name, const std::string& text) {
+  const std::string path = (std::filesystem::temp_directory_path() / name).string();
+  std::ofstream(path) << text;
+  return path;
+}
+
+std::string ErrorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(RlConfigTest, EnvSectionOverridesDefaultWhichOverridesStruct) {
+  const std::string path =
+      WriteFile("vild_cfg1.yaml", "default:\n  max_kl: 0.02\n  steps: 1e6\nHalfCheetah-v2:\n  max_kl: 0.05\n");
+  const RlRunConfig c = LoadRlConfig(path, "trpo", "HalfCheetah-v2");
+  EXPECT_DOUBLE_EQ(c.agent.trpo.max_kl, 0.05);
+  EXPECT_EQ(c.trainer.total_steps, 1000000);
+  EXPECT_DOUBLE_EQ(c.agent.trpo.gamma, 0.995);  // struct default
+  const RlRunConfig d = LoadRlConfig(path, "trpo", "Ant-v2");
+  EXPECT_DOUBLE_EQ(d.agent.trpo.max_kl, 0.02);
+}
+
+TEST(RlConfigTest, UnknownKeyNamesFileSectionAndKey) {
+  const std::string path = WriteFile("vild_cfg2.yaml", "default:\n  max_kll: 0.02\n");
+  const std::string msg = ErrorOf([&] { LoadRlConfig(path, "trpo", "HalfCheetah-v2"); });
+  EXPECT_NE(msg.find(path + ": default.max_kll: unknown key 'max_kll' for trpo"), std::string::npos) << msg;
+}
+
+TEST(RlConfigTest, BadValueNamesKeyAndValue) {
+  const std::string path = WriteFile("vild_cfg3.yaml", "default:\n  cg_iterations: ten\n");
+  const std::string msg = ErrorOf([&] { LoadRlConfig(path, "trpo", "Hopper-v2"); });
+  EXPECT_NE(msg.find("cg_iterations: 'ten' is not an integer"), std::string::npos) << msg;
+}
+
+TEST(RlConfigTest, OverrideAppliesAndValidates) {
+  RlRunConfig c = LoadRlConfig(WriteFile("vild_cfg4.yaml", "default: {}\n"), "sac", "Pendulum-v0");
+  ApplyOverride(c, "tau=0.01");
+  EXPECT_DOUBLE_EQ(c.agent.sac.tau, 0.01);
+  ApplyOverride(c, "sac.hidden=[64, 64]");
+  EXPECT_EQ(c.agent.sac.hidden, (std::vector<int64_t>{64, 64}));
+  EXPECT_NE(ErrorOf([&] { ApplyOverride(c, "tau=1.5"); }).find("sac.tau"), std::string::npos);
+  EXPECT_NE(ErrorOf([&] { ApplyOverride(c, "tau"); }).find("key=value"), std::string::npos);
+}
+
+TEST(RlConfigTest, MissingFileIsNamed) {
+  const std::string msg = ErrorOf([] { LoadRlConfig("/nonexistent/trpo.yaml", "trpo", "HalfCheetah-v2"); });
+  EXPECT_NE(msg.find("/nonexistent/trpo.yaml does not exist"), std::string::npos) << msg;
+}
+
+TEST(RlConfigTest, UnknownAlgoIsNamed) {
+  EXPECT_NE(ErrorOf([] { LoadRlConfig("x.yaml", "ddpg", "Pendulum-v0"); }).find("unknown algo 'ddpg'"),
+            std::string::npos);
+}
+
+TEST(RlConfigTest, YamlDumpRoundTrips) {
+  RlRunConfig c = LoadRlConfig(WriteFile("vild_cfg5.yaml", "default:\n  clip: 0.3\n"), "ppo", "Pendulum-v0");
+  c.seed = 9;
+  const RlRunConfig d = FromYaml(ToYaml(c), "dump");
+  EXPECT_EQ(ToYaml(d), ToYaml(c));
+  EXPECT_DOUBLE_EQ(d.agent.ppo.clip, 0.3);
+  EXPECT_EQ(d.seed, 9u);
+}
+
+}  // namespace
+}  // namespace vild::config

@@ -1,0 +1,135 @@
+#include "vild/rl/trainer.h"
+
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include <gtest/gtest.h>
+
+#include "../testing/point_env.h"
+
+namespace vild::rl {
+namespace {
+
+namespace fs = std::filesystem;
+using testing_util::PointEnv;
+
+std::string TempDir(const std::string& name) {
+  const fs::path p = fs::temp_directory_path() / ("vild_test_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(p);
+  return p.string();
+}
+
+TrainerConfig Config(int64_t steps, const std::string& dir) {
+  TrainerConfig c;
+  c.total_steps = steps;
+  c.eval_every = 1000;
+  c.eval_episodes = 3;
+  c.checkpoint_every = 2000;
+  c.out_dir = dir;
+  return c;
+}
+
+std::unique_ptr<Trainer> MakeTrainer(const std::string& algo, int64_t steps, const std::string& dir) {
+  AgentConfigs configs;
+  configs.sac.random_steps = 200;
+  configs.sac.update_after = 100;
+  configs.sac.batch_size = 32;
+  auto agent = MakeAgent(algo, std::make_unique<PointEnv>(), configs, 42);
+  return std::make_unique<Trainer>(Config(steps, dir), std::move(agent), std::make_unique<PointEnv>(), 42);
+}
+
+std::vector<double> PolicyOutputs(Agent& agent) {
+  std::vector<double> out;
+  for (double x : {-0.7, 0.1, 0.9}) {
+    const double obs[2] = {x, -x};
+    double a[2];
+    agent.ActGreedy(obs, a);
+    out.insert(out.end(), {a[0], a[1]});
+  }
+  return out;
+}
+
+class ResumeTest : public testing::TestWithParam<std::string> {};
+
+// N steps, stop, resume, N more steps == 2N steps straight: identical policy and identical logged returns.
+TEST_P(ResumeTest, TwoThousandPlusResumeEqualsFourThousandStraight) {
+  const std::string algo = GetParam();
+  const std::string straight_dir = TempDir(algo + "_straight"), split_dir = TempDir(algo + "_split");
+  auto straight = MakeTrainer(algo, 4000, straight_dir);
+  straight->Run();
+  MakeTrainer(algo, 2000, split_dir)->Run();
+  auto resumed = MakeTrainer(algo, 4000, split_dir);
+  resumed->Run(/*resume=*/true);
+  EXPECT_EQ(resumed->steps(), straight->steps());
+  EXPECT_EQ(PolicyOutputs(resumed->agent()), PolicyOutputs(straight->agent()));
+  EXPECT_EQ(resumed->eval_history(), straight->eval_history());
+  // monitor.csv: the same episodes with the same returns (the time column differs).
+  auto episodes = [](const std::string& dir) {
+    std::ifstream in(dir + "/monitor.csv");
+    std::vector<std::string> rows;
+    std::string line;
+    while (std::getline(in, line)) rows.push_back(line.substr(0, line.rfind(',')));
+    return rows;
+  };
+  EXPECT_EQ(episodes(split_dir), episodes(straight_dir));
+  fs::remove_all(straight_dir);
+  fs::remove_all(split_dir);
+}
+
+INSTANTIATE_TEST_SUITE_P(Algos, ResumeTest, testing::Values("trpo", "ppo", "sac"));
+
+TEST(TrainerTest, WritesSb3StyleFilesAndEvaluatesAtStepZero) {
+  const std::string dir = TempDir("files");
+  auto t = MakeTrainer("trpo", 3000, dir);
+  t->Run();
+  for (const char* f : {"progress.csv", "monitor.csv", "checkpoint.pt", "policy.pt", "best_model.pt"}) {
+    EXPECT_TRUE(fs::exists(dir + "/" + f)) << f;
+  }
+  std::ifstream in(dir + "/progress.csv");
+  std::string header;
+  std::getline(in, header);
+  for (const char* key : {"time/total_timesteps", "time/fps", "rollout/ep_rew_mean", "eval/mean_reward",
+                          "train/value_loss", "train/approx_kl"}) {
+    EXPECT_NE(header.find(key), std::string::npos) << key;
+  }
+  ASSERT_FALSE(t->eval_history().empty());
+  EXPECT_EQ(t->eval_history().front().first, 0);  // the untrained policy is evaluated first
+  EXPECT_EQ(t->eval_history().back().first, 3000);
+  fs::remove_all(dir);
+}
+
+TEST(TrainerTest, PolicyFileRoundTripGivesIdenticalActionsAndChecksDims) {
+  const std::string dir = TempDir("policy");
+  auto t = MakeTrainer("ppo", 1000, dir);
+  t->Run();
+  auto runner = LoadPolicyFile(dir + "/policy.pt", PointEnv::MakeSpec());
+  const double obs[2] = {0.3, -0.2};
+  double a[2], b[2];
+  runner->ActGreedy(obs, a);
+  t->agent().ActGreedy(obs, b);
+  EXPECT_EQ(a[0], b[0]);
+  EXPECT_EQ(a[1], b[1]);
+  EnvSpec other = PointEnv::MakeSpec();
+  other.id = "Other";
+  other.observation_space = Box::Uniform(3, -1, 1);
+  EXPECT_THROW(LoadPolicyFile(dir + "/policy.pt", other), std::invalid_argument);
+  EXPECT_THROW(LoadPolicyFile(dir + "/missing.pt", other), std::invalid_argument);
+  fs::remove_all(dir);
+}
+
+TEST(TrainerTest, MissingCheckpointIsNamed) {
+  const std::string dir = TempDir("nockpt");
+  auto t = MakeTrainer("trpo", 1000, dir);
+  try {
+    t->Run(/*resume=*/true);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("checkpoint.pt"), std::string::npos) << e.what();
+  }
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace vild::rl

@@ -1,0 +1,174 @@
+// `vild rl` (train an RL agent on the true reward) and `vild eval` (evaluate a saved policy).
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <torch/torch.h>
+
+#include "commands.h"
+#include "vild/config/rl_config.h"
+#include "vild/env/registry.h"
+#include "vild/rl/agent.h"
+#include "vild/rl/trainer.h"
+
+namespace vild::cli {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct RlArgs {
+  std::string algo = "trpo";
+  std::string env;
+  int64_t steps = 0;  // 0: the config's
+  uint64_t seed = 0;
+  std::string out;
+  std::string config;
+  std::vector<std::string> overrides;
+  std::string resume;
+  int threads = 1;
+};
+
+std::string DefaultConfigPath(const std::string& algo) { return std::string(VILD_CONFIG_DIR) + "/" + algo + ".yaml"; }
+
+std::string FormatDuration(double s) {
+  char buf[32];
+  const int t = static_cast<int>(s);
+  std::snprintf(buf, sizeof(buf), "%d:%02d:%02d", t / 3600, (t / 60) % 60, t % 60);
+  return buf;
+}
+
+// A progress bar on a terminal; plain lines (one per logged row) otherwise.
+std::function<void(const rl::ProgressInfo&)> MakeReporter() {
+  const bool tty = isatty(fileno(stdout));
+  return [tty](const rl::ProgressInfo& p) {
+    const double frac = static_cast<double>(p.steps) / static_cast<double>(p.total_steps);
+    const double eta = p.fps > 0 ? (p.total_steps - p.steps) / p.fps : 0.0;
+    char eval[48] = "";
+    if (p.has_eval) std::snprintf(eval, sizeof(eval), "  eval %.1f", p.last_eval_return);
+    if (tty) {
+      const int width = 30, filled = static_cast<int>(frac * width);
+      std::printf("\r[%s%s] %lld/%lld  %.0f sps  ETA %s%s   ", std::string(filled, '#').c_str(),
+                  std::string(width - filled, ' ').c_str(), static_cast<long long>(p.steps),
+                  static_cast<long long>(p.total_steps), p.fps, FormatDuration(eta).c_str(), eval);
+      if (p.steps >= p.total_steps) std::printf("\n");
+    } else {
+      std::printf("steps %lld/%lld (%.1f%%)  %.0f sps  elapsed %s  ETA %s%s\n", static_cast<long long>(p.steps),
+                  static_cast<long long>(p.total_steps), 100 * frac, p.fps, FormatDuration(p.elapsed_s).c_str(),
+                  FormatDuration(eta).c_str(), eval);
+    }
+    std::fflush(stdout);
+  };
+}
+
+void WriteTextAtomically(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp);
+    if (!out) throw std::runtime_error("cannot write " + tmp);
+    out << text;
+  }
+  fs::rename(tmp, path);
+}
+
+void RunRl(const RlArgs& args) {
+  torch::set_num_threads(args.threads);
+  config::RlRunConfig cfg;
+  std::string out = args.out;
+  const bool resume = !args.resume.empty();
+  if (resume) {
+    out = args.resume;
+    const std::string path = out + "/config.yaml";
+    std::ifstream in(path);
+    if (!in) throw std::invalid_argument("--resume " + out + ": no config.yaml in that run directory");
+    std::stringstream text;
+    text << in.rdbuf();
+    cfg = config::FromYaml(text.str(), path);
+  } else {
+    if (args.env.empty()) throw std::invalid_argument("--env is required");
+    if (args.out.empty()) throw std::invalid_argument("--out is required");
+    MakeEnv(args.env);  // an unknown id fails here, listing the known ones
+    cfg = config::LoadRlConfig(args.config.empty() ? DefaultConfigPath(args.algo) : args.config, args.algo, args.env);
+    cfg.seed = args.seed;
+  }
+  for (const std::string& o : args.overrides) config::ApplyOverride(cfg, o);
+  if (args.steps > 0) config::ApplyOverride(cfg, "steps=" + std::to_string(args.steps));
+  cfg.trainer.out_dir = out;
+  fs::create_directories(out);
+  WriteTextAtomically(out + "/config.yaml", config::ToYaml(cfg));
+
+  EnvOptions options;
+  options.inertia = ParseInertiaMode(cfg.inertia);
+  auto agent = rl::MakeAgent(cfg.algo, MakeEnv(cfg.env, options), cfg.agent, cfg.seed);
+  rl::Trainer trainer(cfg.trainer, std::move(agent), MakeEnv(cfg.env, options), cfg.seed);
+  trainer.set_progress_callback(MakeReporter());
+  std::printf("vild rl: %s on %s, %lld steps, seed %llu -> %s%s\n", cfg.algo.c_str(), cfg.env.c_str(),
+              static_cast<long long>(cfg.trainer.total_steps), static_cast<unsigned long long>(cfg.seed), out.c_str(),
+              resume ? " (resumed)" : "");
+  trainer.Run(resume);
+  const auto& evals = trainer.eval_history();
+  double last100 = 0.0;
+  const size_t n = std::min<size_t>(100, evals.size());
+  for (size_t i = evals.size() - n; i < evals.size(); ++i) last100 += evals[i].second;
+  std::printf("final eval return %.2f, best %.2f, mean of the last %zu evaluations %.2f\n",
+              evals.empty() ? NAN : evals.back().second, trainer.best_eval_return(), n, n ? last100 / n : NAN);
+  std::printf("wrote %s/{config.yaml, progress.csv, monitor.csv, checkpoint.pt, policy.pt, best_model.pt}\n",
+              out.c_str());
+}
+
+struct EvalArgs {
+  std::string policy;
+  std::string env;
+  int episodes = 10;
+  uint64_t seed = 0;
+  std::string inertia = "legacy";
+};
+
+void RunEval(const EvalArgs& args) {
+  if (args.episodes < 1) throw std::invalid_argument("--episodes must be >= 1, got " + std::to_string(args.episodes));
+  torch::set_num_threads(1);
+  EnvOptions options;
+  options.inertia = ParseInertiaMode(args.inertia);
+  auto env = MakeEnv(args.env, options);
+  auto runner = rl::LoadPolicyFile(args.policy, env->spec());
+  env->Seed(args.seed);
+  const rl::EvalResult r =
+      rl::EvaluateGreedy([&](const double* o, double* a) { runner->ActGreedy(o, a); }, *env, args.episodes);
+  for (size_t i = 0; i < r.returns.size(); ++i) std::printf("  episode %zu  return %.2f\n", i, r.returns[i]);
+  std::printf("%s on %s: mean return %.2f ± %.2f (standard error, %d episodes, seed %llu)\n", args.policy.c_str(),
+              args.env.c_str(), r.mean_return, r.std_error, args.episodes, static_cast<unsigned long long>(args.seed));
+}
+
+}  // namespace
+
+void AddRlCommands(CLI::App& app) {
+  auto* rl = app.add_subcommand("rl", "Train an RL agent (TRPO, PPO, SAC) on the true env reward");
+  auto a = std::make_shared<RlArgs>();
+  rl->add_option("--algo", a->algo, "trpo | ppo | sac")->capture_default_str();
+  rl->add_option("--env", a->env, "Env id (see `vild envs`)");
+  rl->add_option("--steps", a->steps, "Env steps (default: the config's)");
+  rl->add_option("--seed", a->seed, "Seed of everything")->capture_default_str();
+  rl->add_option("--out", a->out, "Run directory");
+  rl->add_option("--config", a->config, "YAML hyper-parameter file (default: configs/<algo>.yaml)");
+  rl->add_option("--set", a->overrides, "Override a config key: --set max_kl=0.02 (repeatable)");
+  rl->add_option("--resume", a->resume, "Continue the run in this directory from its checkpoint");
+  rl->add_option("--threads", a->threads, "LibTorch intra-op threads")->capture_default_str();
+  rl->callback([a] { RunRl(*a); });
+
+  auto* ev = app.add_subcommand("eval", "Evaluate a saved policy with greedy actions");
+  auto e = std::make_shared<EvalArgs>();
+  ev->add_option("--policy", e->policy, "policy.pt or best_model.pt of a run")->required();
+  ev->add_option("--env", e->env, "Env id")->required();
+  ev->add_option("--episodes", e->episodes, "Episodes")->capture_default_str();
+  ev->add_option("--seed", e->seed, "Seed of the evaluation env")->capture_default_str();
+  ev->add_option("--inertia", e->inertia, "legacy or modern")->capture_default_str();
+  ev->callback([e] { RunEval(*e); });
+}
+
+}  // namespace vild::cli
