@@ -13,6 +13,9 @@
 #include "vild/env/registry.h"
 #include "vild/env/vec_env.h"
 #include "vild/envs/mujoco/mujoco_env.h"
+#include "vild/rl/ppo.h"
+#include "vild/rl/sac.h"
+#include "vild/rl/trpo.h"
 
 namespace vild::cli {
 
@@ -199,6 +202,85 @@ void RunBenchEnv(const BenchArgs& args) {
   }
 }
 
+struct BenchRlArgs {
+  int iterations = 10;  // on-policy iterations per algorithm (after one warm-up)
+  int sac_updates = 200;
+  int threads = 1;
+  uint64_t seed = 0;
+};
+
+// Milliseconds per on-policy iteration, split into physics (Env::Step), policy inference (the rest of the
+// collection) and the update; the same for TRPO and PPO on HalfCheetah-v2.
+template <typename Algo, typename Config>
+void BenchOnPolicy(const char* name, const Config& config, const BenchRlArgs& args) {
+  auto env = MakeEnv("HalfCheetah-v2");
+  Algo algo(env->spec(), config, args.seed);
+  rl::OnPolicyCollector collector(*env, args.seed);
+  std::vector<double> physics, inference, update, steps;
+  for (int it = 0; it <= args.iterations; ++it) {
+    const double env_before = collector.env_seconds();
+    const auto t0 = Clock::now();
+    const rl::OnPolicyBatch batch = collector.Collect(*algo.policy(), config.min_batch_steps, algo.generator());
+    const auto t1 = Clock::now();
+    algo.Update(batch);
+    const auto t2 = Clock::now();
+    if (it == 0) continue;  // warm-up
+    const double env_s = collector.env_seconds() - env_before;
+    physics.push_back(1e3 * env_s);
+    inference.push_back(1e3 * (Seconds(t0, t1) - env_s));
+    update.push_back(1e3 * Seconds(t1, t2));
+    steps.push_back(static_cast<double>(batch.size()));
+  }
+  const double total = Median(physics) + Median(inference) + Median(update);
+  std::printf("%-5s HalfCheetah-v2  batch %5.0f steps  physics %7.2f ms  inference %7.2f ms  update %7.2f ms  "
+              "=> %6.1f ms/iteration, %6.0f env steps/s, 5M steps in %.1f min\n",
+              name, Median(steps), Median(physics), Median(inference), Median(update), total,
+              1e3 * Median(steps) / total, 5e6 / (1e3 * Median(steps) / total) / 60.0);
+}
+
+void BenchSac(const BenchRlArgs& args) {
+  auto env = MakeEnv("Humanoid-v2");
+  rl::SacConfig cfg;
+  rl::Sac sac(env->spec(), cfg, args.seed);
+  std::vector<double> obs(env->obs_dim()), next(env->obs_dim()), a(env->act_dim()), scaled(env->act_dim());
+  env->Reset(Span<double>(obs), args.seed);
+  Rng rng(args.seed);
+  for (int t = 0; t < 2000; ++t) {  // fill the replay with random transitions
+    for (double& x : a) x = rng.Uniform(-1, 1);
+    rl::ScaleAction(env->spec(), a.data(), scaled.data());
+    const StepResult r = env->Step(Span<const double>(scaled), Span<double>(next));
+    sac.Observe(obs.data(), a.data(), r.reward, next.data(), r.terminated, r.truncated);
+    obs = next;
+    if (r.terminated || r.truncated) env->Reset(Span<double>(obs));
+  }
+  std::vector<double> sample_ms, update_ms, act_us;
+  for (int u = 0; u < args.sac_updates; ++u) {
+    const auto t0 = Clock::now();
+    const rl::ReplayBatch batch = sac.SampleBatch();
+    const auto t1 = Clock::now();
+    sac.Update(batch);
+    const auto t2 = Clock::now();
+    sac.Act(obs.data(), /*deterministic=*/true, a.data());  // the policy network (warm-up actions are random)
+    const auto t3 = Clock::now();
+    sample_ms.push_back(1e3 * Seconds(t0, t1));
+    update_ms.push_back(1e3 * Seconds(t1, t2));
+    act_us.push_back(1e6 * Seconds(t2, t3));
+  }
+  const double per_step = Median(sample_ms) + Median(update_ms) + 1e-3 * Median(act_us);
+  std::printf("sac   Humanoid-v2     batch 256  sample %6.3f ms  update %7.2f ms  act %6.1f us  "
+              "=> %6.2f ms of learning per env step, 1M steps in %.2f h (+ physics)\n",
+              Median(sample_ms), Median(update_ms), Median(act_us), per_step, per_step * 1e6 / 3.6e6);
+}
+
+void RunBenchRl(const BenchRlArgs& args) {
+  torch::set_num_threads(args.threads);
+  std::printf("vild bench rl: medians over %d iterations / %d SAC updates, %d LibTorch thread(s)\n",
+              args.iterations, args.sac_updates, args.threads);
+  BenchOnPolicy<rl::Trpo>("trpo", rl::TrpoConfig{}, args);
+  BenchOnPolicy<rl::Ppo>("ppo", rl::PpoConfig{}, args);
+  BenchSac(args);
+}
+
 }  // namespace
 
 void AddBenchCommand(CLI::App& app) {
@@ -214,6 +296,14 @@ void AddBenchCommand(CLI::App& app) {
   cmd->add_option("--seed", args->seed, "Seed")->capture_default_str();
   cmd->add_option("--inertia", args->inertia, "legacy or modern")->capture_default_str();
   cmd->callback([args] { RunBenchEnv(*args); });
+
+  auto* rl = bench->add_subcommand("rl", "TRPO/PPO iteration and SAC update timing, split by phase");
+  auto rargs = std::make_shared<BenchRlArgs>();
+  rl->add_option("--iterations", rargs->iterations, "On-policy iterations")->capture_default_str();
+  rl->add_option("--sac-updates", rargs->sac_updates, "SAC updates")->capture_default_str();
+  rl->add_option("--threads", rargs->threads, "LibTorch intra-op threads")->capture_default_str();
+  rl->add_option("--seed", rargs->seed, "Seed")->capture_default_str();
+  rl->callback([rargs] { RunBenchRl(*rargs); });
 }
 
 }  // namespace vild::cli

@@ -1,6 +1,7 @@
 #include "vild/rl/on_policy.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <stdexcept>
 
@@ -27,7 +28,9 @@ OnPolicyBatch OnPolicyCollector::Collect(nn::GaussianPolicyImpl& policy, int64_t
     const float* ap = a.data_ptr<float>();
     actions.insert(actions.end(), ap, ap + act_dim);
     for (int i = 0; i < act_dim; ++i) scaled_action_[i] = ap[i] * std::abs(bounds.high[i]);
+    const auto t0 = std::chrono::steady_clock::now();
     const StepResult r = env_.Step(Span<const double>(scaled_action_), Span<double>(obs_));
+    env_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     ++total_steps_;
     rewards.push_back(static_cast<float>(r.reward));
     for (int i = 0; i < obs_dim; ++i) next_obs.push_back(static_cast<float>(obs_[i]));

@@ -76,8 +76,9 @@ void ReplayBuffer::Add(const double* obs, const double* action, double reward, c
 
 ReplayBatch ReplayBuffer::Sample(int64_t batch, at::Generator& gen) const {
   if (size_ == 0) throw std::logic_error("ReplayBuffer::Sample: the buffer is empty");
-  if (batch <= 0)
+  if (batch <= 0) {
     throw std::invalid_argument("ReplayBuffer::Sample: batch must be positive, got " + std::to_string(batch));
+  }
   const torch::Tensor index = at::randint(size_, {batch}, gen, torch::kInt64);  // (B) in [0, size)
   return Gather(index);
 }

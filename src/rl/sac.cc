@@ -19,9 +19,9 @@ void Require(bool ok, const char* field, T value, const char* expectation) {
   }
 }
 
-// Re-draws every Linear layer from `gen` with PyTorch's default init, U(+-1/sqrt(fan_in)) for weight and bias,
-// because LibTorch's constructors draw from the global generator. Output layers (the nn code zeroed their
-// bias in ScaleOutputLayer) get those default weights x 0.1 and a zero bias again (vild_method.md §2.3).
+// Re-draws every Linear layer from `gen` with PyTorch's default init, U(+-1/sqrt(fan_in)) for weight and
+// bias, because LibTorch's constructors draw from the global generator. Output layers (the nn code zeroed
+// their bias in ScaleOutputLayer) get those default weights x 0.1 and a zero bias (vild_method.md §2.3).
 void InitLinears(torch::nn::Module& module, at::Generator& gen) {
   torch::NoGradGuard no_grad;
   for (const auto& child : module.modules(/*include_self=*/false)) {
@@ -174,16 +174,15 @@ void Sac::Act(const double* obs, bool deterministic, double* action) {
   torch::NoGradGuard no_grad;
   float* o = obs_scratch_.data_ptr<float>();
   for (int64_t i = 0; i < obs_dim_; ++i) o[i] = static_cast<float>(obs[i]);
-  const torch::Tensor a = (deterministic ? policy_->Greedy(obs_scratch_)  // (1, act_dim)
-                                         : policy_->Sample(obs_scratch_, gen_).action)
-                              .contiguous();
-  const float* p = a.data_ptr<float>();
-  for (int64_t d = 0; d < act_dim_; ++d) action[d] = p[d];
+  const torch::Tensor a = deterministic ? policy_->Greedy(obs_scratch_)                // (1, act_dim)
+                                        : policy_->Sample(obs_scratch_, gen_).action;  // (1, act_dim)
+  const auto p = a.accessor<float, 2>();
+  for (int64_t d = 0; d < act_dim_; ++d) action[d] = p[0][d];
 }
 
 void Sac::Observe(const double* obs, const double* action, double reward, const double* next_obs,
                   bool terminated, bool truncated) {
-  // Time-limit ends bootstrap unless configured as terminal, like the reference (mask = int(not done)).
+  // Never bootstrap from a terminal state; a time-limit end does unless timeout_as_terminal (the reference).
   const bool stop = terminated || (truncated && config_.timeout_as_terminal);
   replay_.Add(obs, action, reward, next_obs, stop ? 0.0 : 1.0);
   ++num_steps_;
@@ -323,8 +322,9 @@ void ScaleAction(const EnvSpec& spec, const double* unit_action, double* env_act
 }
 
 double EvaluatePolicy(Sac& sac, Env& eval_env, int episodes, uint64_t seed) {
-  if (episodes <= 0)
+  if (episodes <= 0) {
     throw std::invalid_argument("EvaluatePolicy: episodes must be >= 1, got " + std::to_string(episodes));
+  }
   const EnvSpec& spec = sac.spec();
   if (eval_env.obs_dim() != spec.obs_dim() || eval_env.act_dim() != spec.act_dim()) {
     throw std::invalid_argument("EvaluatePolicy: " + eval_env.spec().id + " does not match the agent's " +

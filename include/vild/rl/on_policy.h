@@ -34,6 +34,7 @@ class OnPolicyCollector {
   OnPolicyCollector(Env& env, uint64_t seed);
   OnPolicyBatch Collect(nn::GaussianPolicyImpl& policy, int64_t min_steps, at::Generator& gen);
   int64_t total_steps() const { return total_steps_; }
+  double env_seconds() const { return env_seconds_; }  // wall time inside Env::Step (for the benchmarks)
   // The collector's own state (current observation, running return, step count); the env saves its own.
   void Save(torch::serialize::OutputArchive& archive) const;
   void Load(torch::serialize::InputArchive& archive);
@@ -44,6 +45,7 @@ class OnPolicyCollector {
   std::vector<double> scaled_action_;
   double episode_return_ = 0.0;
   int64_t total_steps_ = 0;
+  double env_seconds_ = 0.0;
 };
 
 // 1 - Var(returns - values) / Var(returns): SB3's explained_variance.

@@ -5,7 +5,6 @@
 // small L2 term on the policy's mean and log-std, and a learned entropy coefficient alpha.
 
 #include <cstdint>
-#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -16,13 +15,11 @@
 #include "vild/core/rng.h"
 #include "vild/env/env.h"
 #include "vild/nn/policies.h"
-#include "vild/rl/reward_fn.h"
 #include "vild/rl/replay_buffer.h"
+#include "vild/rl/reward_fn.h"
 
 namespace vild::rl {
 
-// Replaces the env reward by a learned one: (obs, action, next_obs) -> (B) rewards. (Same alias as in
-// on_policy.h; a redeclaration of an identical alias is legal.)
 struct SacConfig {
   double gamma = 0.99;                       // discount
   double tau = 0.005;                        // Polyak rate of the target critic and the target policy
@@ -84,12 +81,15 @@ class Sac {
 
   const SacConfig& config() const { return config_; }
   const EnvSpec& spec() const { return spec_; }
-  double alpha() const { return log_alpha_.exp().item<double>(); }
+  double alpha() const { return log_alpha_.detach().exp().item<double>(); }
   int64_t num_steps() const { return num_steps_; }      // transitions observed
   int64_t num_updates() const { return num_updates_; }  // gradient steps taken
   nn::SquashedGaussianPolicy& policy() { return policy_; }
+  const nn::SquashedGaussianPolicy& policy() const { return policy_; }
   nn::TwinQ& critic() { return critic_; }
+  const nn::TwinQ& critic() const { return critic_; }
   ReplayBuffer& replay() { return replay_; }
+  const ReplayBuffer& replay() const { return replay_; }
   at::Generator& generator() { return gen_; }
 
  private:
@@ -120,8 +120,7 @@ class Sac {
   int64_t num_updates_ = 0;
 };
 
-// The env action for an agent action in [-1, 1]: a * high per dimension (the reference's
-// NormalizeGymWrapper).
+// Env action for an agent action in [-1, 1]: a * high per dimension (the reference's NormalizeGymWrapper).
 void ScaleAction(const EnvSpec& spec, const double* unit_action, double* env_action);
 
 // Mean return of `episodes` greedy episodes on `eval_env`, the first reset seeded with `seed`.
