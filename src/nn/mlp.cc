@@ -1,5 +1,6 @@
 #include "vild/nn/mlp.h"
 
+#include <cmath>
 #include <stdexcept>
 
 namespace vild::nn {
@@ -15,6 +16,25 @@ void ScaleOutputLayer(torch::nn::Linear& layer, double scale) {
   layer->weight.mul_(scale);
   layer->bias.zero_();
 }
+
+void InitLinears(torch::nn::Module& module, at::Generator& gen) {
+  torch::NoGradGuard no_grad;
+  for (const auto& child : module.modules(/*include_self=*/false)) {
+    auto* linear = child->as<torch::nn::Linear>();
+    if (linear == nullptr) continue;
+    const bool output_layer = linear->bias.defined() && linear->bias.eq(0).all().item<bool>();
+    const double bound = 1.0 / std::sqrt(static_cast<double>(linear->weight.size(1)));
+    linear->weight.uniform_(-bound, bound, gen);
+    if (!linear->bias.defined()) continue;
+    if (output_layer) {
+      linear->weight.mul_(0.1);
+      linear->bias.zero_();
+    } else {
+      linear->bias.uniform_(-bound, bound, gen);
+    }
+  }
+}
+
 
 MlpImpl::MlpImpl(const MlpOptions& options) : options_(options) {
   if (options.in <= 0 || options.out < 0) {

@@ -5,6 +5,9 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "internal.h"
+#include "vild/rl/gae.h"
+
 namespace vild::rl {
 
 OnPolicyCollector::OnPolicyCollector(Env& env, uint64_t seed)
@@ -71,6 +74,26 @@ void OnPolicyCollector::Load(torch::serialize::InputArchive& archive) {
   std::copy(obs.data_ptr<double>(), obs.data_ptr<double>() + obs.numel(), obs_.begin());
   episode_return_ = ret.item<double>();
   total_steps_ = steps.item<int64_t>();
+}
+
+Advantages EstimateAdvantages(nn::ValueNetImpl& value, const OnPolicyBatch& batch, double gamma, double lambda,
+                              bool timeout_as_terminal) {
+  torch::Tensor values, next_values;
+  {
+    torch::NoGradGuard no_grad;
+    values = value.forward(batch.obs);                 // (T)
+    next_values = value.forward(batch.next_obs);  // (T)
+  }
+  const GaeResult gae =
+      ComputeGae(internal::ToFloatVector(batch.rewards), internal::ToFloatVector(values),
+                 internal::ToFloatVector(next_values), batch.terminated, batch.truncated, gamma, lambda,
+                 timeout_as_terminal);
+  Advantages out;
+  torch::Tensor adv = torch::tensor(gae.advantages);  // (T)
+  out.returns = torch::tensor(gae.returns);            // (T)
+  out.explained_variance = ExplainedVariance(values, out.returns);
+  out.advantages = (adv - adv.mean()) / (adv.std() + 1e-8);
+  return out;
 }
 
 double ExplainedVariance(const torch::Tensor& values, const torch::Tensor& returns) {

@@ -3,49 +3,34 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "vild/rl/gae.h"
+#include "internal.h"
 
 namespace vild::rl {
 
-namespace {
-
-template <typename T>
-void Require(bool ok, const char* field, T value, const char* expectation) {
-  if (!ok) {
-    std::ostringstream msg;
-    msg << "ppo." << field << " must be " << expectation << ", got " << value;
-    throw std::invalid_argument(msg.str());
-  }
-}
-
-std::vector<float> ToVector(const torch::Tensor& t) {
-  const torch::Tensor c = t.contiguous().to(torch::kFloat32);
-  return std::vector<float>(c.data_ptr<float>(), c.data_ptr<float>() + c.numel());
-}
-
-}  // namespace
+using internal::Require;
 
 void PpoConfig::Validate() const {
-  Require(gamma > 0 && gamma <= 1, "gamma", gamma, "in (0, 1]");
-  Require(gae_lambda >= 0 && gae_lambda <= 1, "gae_lambda", gae_lambda, "in [0, 1]");
-  Require(min_batch_steps >= 1, "min_batch_steps", min_batch_steps, ">= 1");
-  Require(clip > 0, "clip", clip, "> 0");
-  Require(max_epochs >= 1, "max_epochs", max_epochs, ">= 1");
-  Require(target_kl > 0, "target_kl", target_kl, "> 0");
-  Require(policy_lr > 0, "policy_lr", policy_lr, "> 0");
-  Require(value_lr > 0, "value_lr", value_lr, "> 0");
-  Require(!hidden.empty(), "hidden", hidden.size(), "a non-empty list of layer widths");
+  Require("ppo", gamma > 0 && gamma <= 1, "gamma", gamma, "in (0, 1]");
+  Require("ppo", gae_lambda >= 0 && gae_lambda <= 1, "gae_lambda", gae_lambda, "in [0, 1]");
+  Require("ppo", min_batch_steps >= 1, "min_batch_steps", min_batch_steps, ">= 1");
+  Require("ppo", clip > 0, "clip", clip, "> 0");
+  Require("ppo", max_epochs >= 1, "max_epochs", max_epochs, ">= 1");
+  Require("ppo", target_kl > 0, "target_kl", target_kl, "> 0");
+  Require("ppo", policy_lr > 0, "policy_lr", policy_lr, "> 0");
+  Require("ppo", value_lr > 0, "value_lr", value_lr, "> 0");
+  Require("ppo", !hidden.empty(), "hidden", hidden.size(), "a non-empty list of layer widths");
   nn::ParseActivation(activation);
 }
 
 Ppo::Ppo(const EnvSpec& spec, const PpoConfig& config, uint64_t seed)
     : config_(config), gen_(at::detail::createCPUGenerator(seed)) {
   config_.Validate();
-  torch::manual_seed(seed);  // LibTorch's default Linear init draws from the global generator
   const nn::Activation act = nn::ParseActivation(config_.activation);
   policy_ = nn::GaussianPolicy(
       nn::PolicyOptions{spec.obs_dim(), spec.act_dim(), config_.hidden, act, config_.log_std_init});
   value_ = nn::ValueNet(spec.obs_dim(), config_.hidden, act);
+  nn::InitLinears(*policy_, gen_);  // one seed fixes the initialisation; nothing global is seeded
+  nn::InitLinears(*value_, gen_);
   policy_opt_ = std::make_unique<torch::optim::Adam>(policy_->parameters(), torch::optim::AdamOptions(config_.policy_lr));
   value_opt_ = std::make_unique<torch::optim::Adam>(value_->parameters(), torch::optim::AdamOptions(config_.value_lr));
 }
@@ -56,20 +41,16 @@ PpoMetrics Ppo::Update(const OnPolicyBatch& batch) {
   const torch::Tensor& act = batch.actions;  // (T, act_dim)
 
   // --- Advantages: GAE(lambda) with the value net before its update ---
-  torch::Tensor values, next_values, old_log_prob;
+  const Advantages est =
+      EstimateAdvantages(*value_, batch, config_.gamma, config_.gae_lambda, config_.timeout_as_terminal);
+  const torch::Tensor& adv = est.advantages;   // (T)
+  const torch::Tensor& returns = est.returns;  // (T)
+  m.explained_variance = est.explained_variance;
+  torch::Tensor old_log_prob;
   {
     torch::NoGradGuard no_grad;
-    values = value_->forward(obs);                  // (T)
-    next_values = value_->forward(batch.next_obs);  // (T)
     old_log_prob = policy_->forward(obs).LogProb(act);  // (T)
   }
-  const GaeResult gae = ComputeGae(ToVector(batch.rewards), ToVector(values), ToVector(next_values), batch.terminated,
-                                   batch.truncated, config_.gamma, config_.gae_lambda, config_.timeout_as_terminal);
-  const int64_t n = batch.size();
-  torch::Tensor adv = torch::from_blob(const_cast<float*>(gae.advantages.data()), {n}).clone();        // (T)
-  const torch::Tensor returns = torch::from_blob(const_cast<float*>(gae.returns.data()), {n}).clone();  // (T)
-  m.explained_variance = ExplainedVariance(values, returns);
-  adv = (adv - adv.mean()) / (adv.std() + 1e-8);
 
   // --- Full-batch epochs: one policy step and one value step each, KL early stop ---
   for (int epoch = 0; epoch < config_.max_epochs; ++epoch) {

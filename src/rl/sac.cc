@@ -1,5 +1,7 @@
 #include "vild/rl/sac.h"
 
+#include "internal.h"
+
 #include <cmath>
 #include <cstring>
 #include <sstream>
@@ -10,35 +12,7 @@ namespace vild::rl {
 
 namespace {
 
-template <typename T>
-void Require(bool ok, const char* field, T value, const char* expectation) {
-  if (!ok) {
-    std::ostringstream msg;
-    msg << "sac." << field << " must be " << expectation << ", got " << value;
-    throw std::invalid_argument(msg.str());
-  }
-}
-
-// Re-draws every Linear layer from `gen` with PyTorch's default init, U(+-1/sqrt(fan_in)) for weight and
-// bias, because LibTorch's constructors draw from the global generator. Output layers (the nn code zeroed
-// their bias in ScaleOutputLayer) get those default weights x 0.1 and a zero bias (vild_method.md §2.3).
-void InitLinears(torch::nn::Module& module, at::Generator& gen) {
-  torch::NoGradGuard no_grad;
-  for (const auto& child : module.modules(/*include_self=*/false)) {
-    auto* linear = child->as<torch::nn::Linear>();
-    if (linear == nullptr) continue;
-    const bool output_layer = linear->bias.defined() && linear->bias.eq(0).all().item<bool>();
-    const double bound = 1.0 / std::sqrt(static_cast<double>(linear->weight.size(1)));
-    linear->weight.uniform_(-bound, bound, gen);
-    if (!linear->bias.defined()) continue;
-    if (output_layer) {
-      linear->weight.mul_(0.1);
-      linear->bias.zero_();
-    } else {
-      linear->bias.uniform_(-bound, bound, gen);
-    }
-  }
-}
+using internal::Require;
 
 void FreezeParameters(torch::nn::Module& module) {
   for (auto& p : module.parameters()) p.set_requires_grad(false);
@@ -96,24 +70,24 @@ torch::Tensor ReadTensor(torch::serialize::InputArchive& archive, const std::str
 }  // namespace
 
 void SacConfig::Validate() const {
-  Require(gamma >= 0 && gamma <= 1, "gamma", gamma, "in [0, 1]");
-  Require(tau > 0 && tau <= 1, "tau", tau, "in (0, 1]");
-  Require(batch_size >= 1, "batch_size", batch_size, ">= 1");
-  Require(replay_capacity >= 1, "replay_capacity", replay_capacity, ">= 1");
-  Require(update_after >= 0, "update_after", update_after, ">= 0");
-  Require(random_steps >= -1, "random_steps", random_steps, ">= -1 (-1: no random actions)");
-  Require(actor_lr > 0 && std::isfinite(actor_lr), "actor_lr", actor_lr, "finite and > 0");
-  Require(critic_lr > 0 && std::isfinite(critic_lr), "critic_lr", critic_lr, "finite and > 0");
-  Require(alpha_lr > 0 && std::isfinite(alpha_lr), "alpha_lr", alpha_lr, "finite and > 0");
-  Require(std::isfinite(init_log_alpha), "init_log_alpha", init_log_alpha, "finite");
-  Require(std::isfinite(target_entropy_scale), "target_entropy_scale", target_entropy_scale, "finite");
-  Require(policy_l2 >= 0 && std::isfinite(policy_l2), "policy_l2", policy_l2, "finite and >= 0");
-  Require(!hidden.empty(), "hidden", hidden.size(), "a non-empty list of layer widths (size)");
-  for (int64_t width : hidden) Require(width >= 1, "hidden", width, "a list of widths >= 1");
+  Require("sac", gamma >= 0 && gamma <= 1, "gamma", gamma, "in [0, 1]");
+  Require("sac", tau > 0 && tau <= 1, "tau", tau, "in (0, 1]");
+  Require("sac", batch_size >= 1, "batch_size", batch_size, ">= 1");
+  Require("sac", replay_capacity >= 1, "replay_capacity", replay_capacity, ">= 1");
+  Require("sac", update_after >= 0, "update_after", update_after, ">= 0");
+  Require("sac", random_steps >= -1, "random_steps", random_steps, ">= -1 (-1: no random actions)");
+  Require("sac", actor_lr > 0 && std::isfinite(actor_lr), "actor_lr", actor_lr, "finite and > 0");
+  Require("sac", critic_lr > 0 && std::isfinite(critic_lr), "critic_lr", critic_lr, "finite and > 0");
+  Require("sac", alpha_lr > 0 && std::isfinite(alpha_lr), "alpha_lr", alpha_lr, "finite and > 0");
+  Require("sac", std::isfinite(init_log_alpha), "init_log_alpha", init_log_alpha, "finite");
+  Require("sac", std::isfinite(target_entropy_scale), "target_entropy_scale", target_entropy_scale, "finite");
+  Require("sac", policy_l2 >= 0 && std::isfinite(policy_l2), "policy_l2", policy_l2, "finite and >= 0");
+  Require("sac", !hidden.empty(), "hidden", hidden.size(), "a non-empty list of layer widths (size)");
+  for (int64_t width : hidden) Require("sac", width >= 1, "hidden", width, "a list of widths >= 1");
   try {
     nn::ParseActivation(activation);
   } catch (const std::invalid_argument&) {
-    Require(false, "activation", "'" + activation + "'", "'relu' or 'tanh'");
+    Require("sac", false, "activation", "'" + activation + "'", "'relu' or 'tanh'");
   }
 }
 
@@ -138,8 +112,8 @@ Sac::Sac(const EnvSpec& spec, const SacConfig& config, uint64_t seed)
                                          nn::ParseActivation(config_.activation), 0.0};
   policy_ = nn::SquashedGaussianPolicy(policy_options);
   critic_ = nn::TwinQ(obs_dim_, act_dim_, config_.hidden, policy_options.activation);
-  InitLinears(*policy_, gen_);
-  InitLinears(*critic_, gen_);
+  nn::InitLinears(*policy_, gen_);
+  nn::InitLinears(*critic_, gen_);
   // Targets start as exact copies and only ever move by Polyak averaging.
   target_policy_ = nn::SquashedGaussianPolicy(policy_options);
   target_critic_ = nn::TwinQ(obs_dim_, act_dim_, config_.hidden, policy_options.activation);

@@ -4,42 +4,26 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "vild/rl/gae.h"
+#include "internal.h"
 
 namespace vild::rl {
 
-namespace {
-
-template <typename T>
-void Require(bool ok, const char* field, T value, const char* expectation) {
-  if (!ok) {
-    std::ostringstream msg;
-    msg << "trpo." << field << " must be " << expectation << ", got " << value;
-    throw std::invalid_argument(msg.str());
-  }
-}
-
-std::vector<float> ToVector(const torch::Tensor& t) {
-  const torch::Tensor c = t.contiguous().to(torch::kFloat32);
-  return std::vector<float>(c.data_ptr<float>(), c.data_ptr<float>() + c.numel());
-}
-
-}  // namespace
+using internal::Require;
 
 void TrpoConfig::Validate() const {
-  Require(gamma > 0 && gamma <= 1, "gamma", gamma, "in (0, 1]");
-  Require(gae_lambda >= 0 && gae_lambda <= 1, "gae_lambda", gae_lambda, "in [0, 1]");
-  Require(min_batch_steps >= 1, "min_batch_steps", min_batch_steps, ">= 1");
-  Require(max_kl > 0, "max_kl", max_kl, "> 0");
-  Require(damping >= 0, "damping", damping, ">= 0");
-  Require(cg_iterations >= 1, "cg_iterations", cg_iterations, ">= 1");
-  Require(line_search_steps >= 1, "line_search_steps", line_search_steps, ">= 1");
-  Require(accept_ratio >= 0, "accept_ratio", accept_ratio, ">= 0");
-  Require(max_kl_ratio >= 0, "max_kl_ratio", max_kl_ratio, ">= 0 (0 disables the check)");
-  Require(value_lr > 0, "value_lr", value_lr, "> 0");
-  Require(value_epochs >= 0, "value_epochs", value_epochs, ">= 0");
-  Require(value_batch >= 1, "value_batch", value_batch, ">= 1");
-  Require(!hidden.empty(), "hidden", hidden.size(), "a non-empty list of layer widths");
+  Require("trpo", gamma > 0 && gamma <= 1, "gamma", gamma, "in (0, 1]");
+  Require("trpo", gae_lambda >= 0 && gae_lambda <= 1, "gae_lambda", gae_lambda, "in [0, 1]");
+  Require("trpo", min_batch_steps >= 1, "min_batch_steps", min_batch_steps, ">= 1");
+  Require("trpo", max_kl > 0, "max_kl", max_kl, "> 0");
+  Require("trpo", damping >= 0, "damping", damping, ">= 0");
+  Require("trpo", cg_iterations >= 1, "cg_iterations", cg_iterations, ">= 1");
+  Require("trpo", line_search_steps >= 1, "line_search_steps", line_search_steps, ">= 1");
+  Require("trpo", accept_ratio >= 0, "accept_ratio", accept_ratio, ">= 0");
+  Require("trpo", max_kl_ratio >= 0, "max_kl_ratio", max_kl_ratio, ">= 0 (0 disables the check)");
+  Require("trpo", value_lr > 0, "value_lr", value_lr, "> 0");
+  Require("trpo", value_epochs >= 0, "value_epochs", value_epochs, ">= 0");
+  Require("trpo", value_batch >= 1, "value_batch", value_batch, ">= 1");
+  Require("trpo", !hidden.empty(), "hidden", hidden.size(), "a non-empty list of layer widths");
   nn::ParseActivation(activation);
 }
 
@@ -64,11 +48,12 @@ torch::Tensor ConjugateGradient(const std::function<torch::Tensor(const torch::T
 Trpo::Trpo(const EnvSpec& spec, const TrpoConfig& config, uint64_t seed)
     : config_(config), gen_(at::detail::createCPUGenerator(seed)) {
   config_.Validate();
-  torch::manual_seed(seed);  // LibTorch's default Linear init draws from the global generator
   const nn::Activation act = nn::ParseActivation(config_.activation);
   policy_ = nn::GaussianPolicy(
       nn::PolicyOptions{spec.obs_dim(), spec.act_dim(), config_.hidden, act, config_.log_std_init});
   value_ = nn::ValueNet(spec.obs_dim(), config_.hidden, act);
+  nn::InitLinears(*policy_, gen_);  // one seed fixes the initialisation; nothing global is seeded
+  nn::InitLinears(*value_, gen_);
   value_opt_ = std::make_unique<torch::optim::Adam>(value_->parameters(), torch::optim::AdamOptions(config_.value_lr));
 }
 
@@ -109,19 +94,11 @@ TrpoMetrics Trpo::Update(const OnPolicyBatch& batch) {
   const torch::Tensor& act = batch.actions;  // (T, act_dim)
 
   // --- Advantages: GAE(lambda) with the value net before its update ---
-  torch::Tensor values, next_values;
-  {
-    torch::NoGradGuard no_grad;
-    values = value_->forward(obs);                 // (T)
-    next_values = value_->forward(batch.next_obs);  // (T)
-  }
-  const GaeResult gae = ComputeGae(ToVector(batch.rewards), ToVector(values), ToVector(next_values), batch.terminated,
-                                   batch.truncated, config_.gamma, config_.gae_lambda, config_.timeout_as_terminal);
-  const int64_t n = batch.size();
-  torch::Tensor adv = torch::from_blob(const_cast<float*>(gae.advantages.data()), {n}).clone();  // (T)
-  const torch::Tensor returns = torch::from_blob(const_cast<float*>(gae.returns.data()), {n}).clone();  // (T)
-  m.explained_variance = ExplainedVariance(values, returns);
-  adv = (adv - adv.mean()) / (adv.std() + 1e-8);  // normalised per batch
+  const Advantages est =
+      EstimateAdvantages(*value_, batch, config_.gamma, config_.gae_lambda, config_.timeout_as_terminal);
+  const torch::Tensor& adv = est.advantages;     // (T)
+  const torch::Tensor& returns = est.returns;    // (T)
+  m.explained_variance = est.explained_variance;
 
   // --- Value net first (3 shuffled epochs, batch 128) ---
   m.value_loss = UpdateValue(obs, returns);

@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include "../testing/errors.h"
+
 namespace vild::config {
 namespace {
 
@@ -14,14 +16,7 @@ std::string WriteFile(const std::string& name, const std::string& text) {
   return path;
 }
 
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-  return "";
-}
+using testing_util::ErrorOf;
 
 TEST(RlConfigTest, EnvSectionOverridesDefaultWhichOverridesStruct) {
   const std::string path =

@@ -8,6 +8,8 @@
 
 #include <gtest/gtest.h>
 
+#include "../testing/errors.h"
+
 #include "../testing/test_names.h"
 
 #include "vild/env/registry.h"
@@ -15,14 +17,7 @@
 namespace vild {
 namespace {
 
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-  return "";
-}
+using testing_util::ErrorOf;
 
 TEST(RegistryTest, ListsTheSevenPaperEnvs) {
   const std::vector<std::string> expected = {"HalfCheetah-v2", "Ant-v2",      "Walker2d-v2",

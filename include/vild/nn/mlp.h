@@ -38,6 +38,11 @@ class MlpImpl : public torch::nn::Module {
 };
 TORCH_MODULE(Mlp);
 
+// Re-draws every Linear layer of `module` from `gen` with PyTorch's default init, U(+-1/sqrt(fan_in)) for weight
+// and bias, because LibTorch's constructors draw from the global generator; output layers (zero bias after
+// ScaleOutputLayer) get those weights x 0.1 and a zero bias again. One seed then fixes the initialisation.
+void InitLinears(torch::nn::Module& module, at::Generator& gen);
+
 // Scales a freshly initialised Linear layer's weight by `scale` and zeroes its bias.
 void ScaleOutputLayer(torch::nn::Linear& layer, double scale);
 

@@ -48,6 +48,16 @@ class OnPolicyCollector {
   double env_seconds_ = 0.0;
 };
 
+struct Advantages {
+  torch::Tensor advantages;  // (T) GAE(lambda), normalised per batch: (A - mean) / (std + 1e-8)
+  torch::Tensor returns;     // (T) TD(lambda) targets A + V(s_t), from the unnormalised A
+  double explained_variance = 0.0;
+};
+
+// GAE with the value net as it is before this iteration's update (the reference code's order).
+Advantages EstimateAdvantages(nn::ValueNetImpl& value, const OnPolicyBatch& batch, double gamma, double lambda,
+                              bool timeout_as_terminal);
+
 // 1 - Var(returns - values) / Var(returns): SB3's explained_variance.
 double ExplainedVariance(const torch::Tensor& values, const torch::Tensor& returns);
 
