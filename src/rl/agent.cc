@@ -36,6 +36,14 @@ Metrics ToMetrics(const SacMetrics& m) {
           {"train/q1_mean", m.q1_mean},             {"train/log_prob_mean", m.log_prob_mean}};
 }
 
+// One observation as a (1, obs_dim) float tensor, for greedy actions.
+torch::Tensor ObsRow(const double* obs, int obs_dim) {
+  torch::Tensor o = torch::empty({1, obs_dim});  // (1, obs_dim)
+  float* p = o.data_ptr<float>();
+  for (int i = 0; i < obs_dim; ++i) p[i] = static_cast<float>(obs[i]);
+  return o;
+}
+
 template <typename M>
 std::vector<std::string> KeysOf() {
   std::vector<std::string> keys;
@@ -78,10 +86,7 @@ class OnPolicyAgent final : public Agent {
 
   void ActGreedy(const double* obs, double* env_action) override {
     torch::NoGradGuard no_grad;
-    const int obs_dim = env_->obs_dim();
-    torch::Tensor o = torch::empty({1, obs_dim});  // (1, obs_dim)
-    for (int i = 0; i < obs_dim; ++i) o.data_ptr<float>()[i] = static_cast<float>(obs[i]);
-    const torch::Tensor a = impl_.policy()->forward(o).mean.contiguous();  // (1, act_dim)
+    const torch::Tensor a = impl_.policy()->forward(ObsRow(obs, env_->obs_dim())).mean.contiguous();  // (1, act_dim)
     ScaleToEnv(env_->spec(), a.data_ptr<float>(), env_action);
   }
 
@@ -206,9 +211,7 @@ class GaussianRunner final : public PolicyRunner {
   GaussianRunner(nn::GaussianPolicy policy, EnvSpec spec) : policy_(std::move(policy)), spec_(std::move(spec)) {}
   void ActGreedy(const double* obs, double* env_action) override {
     torch::NoGradGuard no_grad;
-    torch::Tensor o = torch::empty({1, spec_.obs_dim()});
-    for (int i = 0; i < spec_.obs_dim(); ++i) o.data_ptr<float>()[i] = static_cast<float>(obs[i]);
-    const torch::Tensor a = policy_->forward(o).mean.contiguous();
+    const torch::Tensor a = policy_->forward(ObsRow(obs, spec_.obs_dim())).mean.contiguous();
     ScaleToEnv(spec_, a.data_ptr<float>(), env_action);
   }
 
@@ -222,9 +225,7 @@ class SquashedRunner final : public PolicyRunner {
   SquashedRunner(nn::SquashedGaussianPolicy policy, EnvSpec spec) : policy_(std::move(policy)), spec_(std::move(spec)) {}
   void ActGreedy(const double* obs, double* env_action) override {
     torch::NoGradGuard no_grad;
-    torch::Tensor o = torch::empty({1, spec_.obs_dim()});
-    for (int i = 0; i < spec_.obs_dim(); ++i) o.data_ptr<float>()[i] = static_cast<float>(obs[i]);
-    const torch::Tensor a = policy_->Greedy(o).contiguous();
+    const torch::Tensor a = policy_->Greedy(ObsRow(obs, spec_.obs_dim())).contiguous();
     ScaleToEnv(spec_, a.data_ptr<float>(), env_action);
   }
 

@@ -3,6 +3,7 @@
 
 #include <sstream>
 #include <stdexcept>
+#include <string>
 #include <vector>
 
 #include <torch/torch.h>
@@ -22,6 +23,20 @@ void Require(const char* prefix, bool ok, const char* field, const T& value, con
 inline std::vector<float> ToFloatVector(const torch::Tensor& t) {
   const torch::Tensor c = t.contiguous().to(torch::kFloat32);
   return std::vector<float>(c.data_ptr<float>(), c.data_ptr<float>() + c.numel());
+}
+
+// A module or optimizer as a named sub-archive of `archive`, and back (checkpoints).
+template <typename Saveable>
+void WriteSub(torch::serialize::OutputArchive& archive, const std::string& key, const Saveable& object) {
+  torch::serialize::OutputArchive sub;
+  object.save(sub);
+  archive.write(key, sub);
+}
+template <typename Loadable>
+void ReadSub(torch::serialize::InputArchive& archive, const std::string& key, Loadable& object) {
+  torch::serialize::InputArchive sub;
+  archive.read(key, sub);
+  object.load(sub);
 }
 
 }  // namespace vild::rl::internal

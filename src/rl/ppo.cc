@@ -88,28 +88,18 @@ PpoMetrics Ppo::Update(const OnPolicyBatch& batch) {
 }
 
 void Ppo::Save(torch::serialize::OutputArchive& archive) const {
-  torch::serialize::OutputArchive policy, value, popt, vopt;
-  policy_->save(policy);
-  value_->save(value);
-  policy_opt_->save(popt);
-  value_opt_->save(vopt);
-  archive.write("policy", policy);
-  archive.write("value", value);
-  archive.write("policy_optimizer", popt);
-  archive.write("value_optimizer", vopt);
+  internal::WriteSub(archive, "policy", *policy_);
+  internal::WriteSub(archive, "value", *value_);
+  internal::WriteSub(archive, "policy_optimizer", *policy_opt_);
+  internal::WriteSub(archive, "value_optimizer", *value_opt_);
   archive.write("generator_state", gen_.get_state());
 }
 
 void Ppo::Load(torch::serialize::InputArchive& archive) {
-  torch::serialize::InputArchive policy, value, popt, vopt;
-  archive.read("policy", policy);
-  archive.read("value", value);
-  archive.read("policy_optimizer", popt);
-  archive.read("value_optimizer", vopt);
-  policy_->load(policy);
-  value_->load(value);
-  policy_opt_->load(popt);
-  value_opt_->load(vopt);
+  internal::ReadSub(archive, "policy", *policy_);
+  internal::ReadSub(archive, "value", *value_);
+  internal::ReadSub(archive, "policy_optimizer", *policy_opt_);
+  internal::ReadSub(archive, "value_optimizer", *value_opt_);
   torch::Tensor state;
   archive.read("generator_state", state);
   gen_.set_state(state);

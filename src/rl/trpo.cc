@@ -157,24 +157,16 @@ TrpoMetrics Trpo::Update(const OnPolicyBatch& batch) {
 }
 
 void Trpo::Save(torch::serialize::OutputArchive& archive) const {
-  torch::serialize::OutputArchive policy, value, opt;
-  policy_->save(policy);
-  value_->save(value);
-  value_opt_->save(opt);
-  archive.write("policy", policy);
-  archive.write("value", value);
-  archive.write("value_optimizer", opt);
+  internal::WriteSub(archive, "policy", *policy_);
+  internal::WriteSub(archive, "value", *value_);
+  internal::WriteSub(archive, "value_optimizer", *value_opt_);
   archive.write("generator_state", gen_.get_state());
 }
 
 void Trpo::Load(torch::serialize::InputArchive& archive) {
-  torch::serialize::InputArchive policy, value, opt;
-  archive.read("policy", policy);
-  archive.read("value", value);
-  archive.read("value_optimizer", opt);
-  policy_->load(policy);
-  value_->load(value);
-  value_opt_->load(opt);
+  internal::ReadSub(archive, "policy", *policy_);
+  internal::ReadSub(archive, "value", *value_);
+  internal::ReadSub(archive, "value_optimizer", *value_opt_);
   torch::Tensor state;
   archive.read("generator_state", state);
   gen_.set_state(state);
