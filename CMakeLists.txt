@@ -31,6 +31,19 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(Torch REQUIRED)
 find_package(yaml-cpp REQUIRED)
+enable_language(C)  # FindHDF5 probes the C library with a C test program
+find_package(HDF5 REQUIRED COMPONENTS C)
+
+# HDF5 (demonstration files): the imported target when FindHDF5 provides one, else its variables.
+if(TARGET hdf5::hdf5)
+  add_library(vild_hdf5 INTERFACE)
+  target_link_libraries(vild_hdf5 INTERFACE hdf5::hdf5)
+else()
+  add_library(vild_hdf5 INTERFACE)
+  target_include_directories(vild_hdf5 SYSTEM INTERFACE ${HDF5_INCLUDE_DIRS})
+  target_link_libraries(vild_hdf5 INTERFACE ${HDF5_C_LIBRARIES})
+  target_compile_definitions(vild_hdf5 INTERFACE ${HDF5_DEFINITIONS})
+endif()
 
 add_subdirectory(src)
 if(VILD_BUILD_CLI)

@@ -26,6 +26,22 @@ target_include_directories(vild_env PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(vild_env PUBLIC mujoco::mujoco box2d::box2d Threads::Threads)
 vild_set_warnings(vild_env)
 
+# --- vild_data: demonstrations (native HDF5 format, importers, noise models; no LibTorch) ---
+add_library(vild_data
+  data/dataset.cc
+  data/h5.cc
+  data/native_io.cc
+  data/import_common.cc
+  data/import_vild.cc
+  data/import_d4rl.cc
+  data/import_robomimic.cc
+  data/import_minari.cc
+  data/import_csv.cc
+  data/noise.cc)
+target_include_directories(vild_data PUBLIC ${PROJECT_SOURCE_DIR}/include)
+target_link_libraries(vild_data PUBLIC vild_env PRIVATE vild_hdf5 nlohmann_json::nlohmann_json)
+vild_set_warnings(vild_data)
+
 # --- vild_learn: networks and RL (LibTorch). Torch's headers are heavy: one precompiled header for all. ---
 add_library(vild_learn
   config/rl_config.cc
@@ -41,6 +57,6 @@ add_library(vild_learn
   rl/sac.cc)
 target_include_directories(vild_learn PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_include_directories(vild_learn SYSTEM PUBLIC ${TORCH_INCLUDE_DIRS})
-target_link_libraries(vild_learn PUBLIC vild_env ${TORCH_LIBRARIES} PRIVATE nlohmann_json::nlohmann_json yaml-cpp)
+target_link_libraries(vild_learn PUBLIC vild_env vild_data ${TORCH_LIBRARIES} PRIVATE nlohmann_json::nlohmann_json yaml-cpp)
 target_precompile_headers(vild_learn PUBLIC <torch/torch.h>)
 vild_set_warnings(vild_learn)

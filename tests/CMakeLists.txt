@@ -10,9 +10,11 @@ file(GLOB_RECURSE VILD_ENV_TEST_SOURCES CONFIGURE_DEPENDS
      ${CMAKE_CURRENT_SOURCE_DIR}/envs/mujoco/parity_util.cc
      ${CMAKE_CURRENT_SOURCE_DIR}/core/*_test.cc
      ${CMAKE_CURRENT_SOURCE_DIR}/env/*_test.cc
-     ${CMAKE_CURRENT_SOURCE_DIR}/envs/*_test.cc)
+     ${CMAKE_CURRENT_SOURCE_DIR}/envs/*_test.cc
+     ${CMAKE_CURRENT_SOURCE_DIR}/data/*_test.cc)
 add_executable(vild_env_tests ${VILD_ENV_TEST_SOURCES})
-target_link_libraries(vild_env_tests PRIVATE vild_env GTest::gtest GTest::gtest_main)
+# vild_hdf5: the data tests write their own (also deliberately broken) files with the HDF5 C API.
+target_link_libraries(vild_env_tests PRIVATE vild_env vild_data vild_hdf5 GTest::gmock GTest::gtest GTest::gtest_main)
 target_compile_definitions(vild_env_tests PRIVATE VILD_GYM_ASSETS_DIR="${VILD_GYM_ASSETS_DIR}")
 vild_set_warnings(vild_env_tests)
 gtest_discover_tests(vild_env_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS env)
