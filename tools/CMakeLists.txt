@@ -1,4 +1,4 @@
-add_executable(vild main.cc commands_env.cc commands_bench.cc commands_rl.cc)
+add_executable(vild main.cc commands_env.cc commands_bench.cc commands_rl.cc commands_data.cc)
 target_link_libraries(vild PRIVATE vild_learn CLI11::CLI11 nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
 target_compile_definitions(vild PRIVATE VILD_CONFIG_DIR="${PROJECT_SOURCE_DIR}/configs")
 target_precompile_headers(vild REUSE_FROM vild_learn)

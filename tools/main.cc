@@ -32,6 +32,8 @@ int main(int argc, char** argv) {
   vild::cli::AddDemoCommand(app);
   vild::cli::AddBenchCommand(app);
   vild::cli::AddRlCommands(app);
+  vild::cli::AddDataCommands(app);
+  // `vild data generate` (issue 4) attaches to the same group (DataCommand) here.
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
