@@ -37,7 +37,8 @@ add_library(vild_data
   data/import_robomimic.cc
   data/import_minari.cc
   data/import_csv.cc
-  data/noise.cc)
+  data/noise.cc
+  data/generator.cc)
 target_include_directories(vild_data PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(vild_data PUBLIC vild_env PRIVATE vild_hdf5 nlohmann_json::nlohmann_json)
 vild_set_warnings(vild_data)
@@ -45,6 +46,9 @@ vild_set_warnings(vild_data)
 # --- vild_learn: networks and RL (LibTorch). Torch's headers are heavy: one precompiled header for all. ---
 add_library(vild_learn
   config/rl_config.cc
+  core/runtime.cc
+  il/vild.cc
+  il/vild_run.cc
   nn/mlp.cc
   nn/policies.cc
   rl/agent.cc
@@ -57,6 +61,6 @@ add_library(vild_learn
   rl/sac.cc)
 target_include_directories(vild_learn PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_include_directories(vild_learn SYSTEM PUBLIC ${TORCH_INCLUDE_DIRS})
-target_link_libraries(vild_learn PUBLIC vild_env vild_data ${TORCH_LIBRARIES} PRIVATE nlohmann_json::nlohmann_json yaml-cpp)
+target_link_libraries(vild_learn PUBLIC vild_env vild_data ${TORCH_LIBRARIES} ${CMAKE_DL_LIBS} PRIVATE nlohmann_json::nlohmann_json yaml-cpp)
 target_precompile_headers(vild_learn PUBLIC <torch/torch.h>)
 vild_set_warnings(vild_learn)

@@ -8,11 +8,14 @@ namespace vild::cli {
 void AddEnvsCommand(CLI::App& app);
 void AddDemoCommand(CLI::App& app);
 void AddBenchCommand(CLI::App& app);
+void AddBenchVildCommand(CLI::App& bench);  // `vild bench vild`, under `bench`
 void AddRlCommands(CLI::App& app);
 // `vild data info` and `vild data import`, in the `data` group.
 void AddDataCommands(CLI::App& app);
 // The `data` subcommand group, created on first use, so that other files attach their subcommands to it
 // (issue 4: `vild data generate` attaches to it).
 CLI::App* DataCommand(CLI::App& app);
+void AddDataGenerateCommand(CLI::App& app);  // `vild data generate`
+void AddTrainCommand(CLI::App& app);
 
 }  // namespace vild::cli

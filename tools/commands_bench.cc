@@ -9,6 +9,7 @@
 
 #include <mujoco/mujoco.h>
 
+#include "cli_util.h"
 #include "commands.h"
 #include "vild/env/registry.h"
 #include "vild/env/vec_env.h"
@@ -25,11 +26,6 @@ using Clock = std::chrono::steady_clock;
 
 double Seconds(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); }
 
-double Median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
 
 struct BenchArgs {
   std::vector<std::string> envs;
@@ -304,6 +300,7 @@ void AddBenchCommand(CLI::App& app) {
   rl->add_option("--threads", rargs->threads, "LibTorch intra-op threads")->capture_default_str();
   rl->add_option("--seed", rargs->seed, "Seed")->capture_default_str();
   rl->callback([rargs] { RunBenchRl(*rargs); });
+  AddBenchVildCommand(*bench);
 }
 
 }  // namespace vild::cli

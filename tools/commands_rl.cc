@@ -11,6 +11,7 @@
 
 #include <torch/torch.h>
 
+#include "cli_util.h"
 #include "commands.h"
 #include "vild/config/rl_config.h"
 #include "vild/env/registry.h"
@@ -36,46 +37,6 @@ struct RlArgs {
 };
 
 std::string DefaultConfigPath(const std::string& algo) { return std::string(VILD_CONFIG_DIR) + "/" + algo + ".yaml"; }
-
-std::string FormatDuration(double s) {
-  char buf[32];
-  const int t = static_cast<int>(s);
-  std::snprintf(buf, sizeof(buf), "%d:%02d:%02d", t / 3600, (t / 60) % 60, t % 60);
-  return buf;
-}
-
-// A progress bar on a terminal; plain lines (one per logged row) otherwise.
-std::function<void(const rl::ProgressInfo&)> MakeReporter() {
-  const bool tty = isatty(fileno(stdout));
-  return [tty](const rl::ProgressInfo& p) {
-    const double frac = static_cast<double>(p.steps) / static_cast<double>(p.total_steps);
-    const double eta = p.fps > 0 ? (p.total_steps - p.steps) / p.fps : 0.0;
-    char eval[48] = "";
-    if (p.has_eval) std::snprintf(eval, sizeof(eval), "  eval %.1f", p.last_eval_return);
-    if (tty) {
-      const int width = 30, filled = static_cast<int>(frac * width);
-      std::printf("\r[%s%s] %lld/%lld  %.0f sps  ETA %s%s   ", std::string(filled, '#').c_str(),
-                  std::string(width - filled, ' ').c_str(), static_cast<long long>(p.steps),
-                  static_cast<long long>(p.total_steps), p.fps, FormatDuration(eta).c_str(), eval);
-      if (p.steps >= p.total_steps) std::printf("\n");
-    } else {
-      std::printf("steps %lld/%lld (%.1f%%)  %.0f sps  elapsed %s  ETA %s%s\n", static_cast<long long>(p.steps),
-                  static_cast<long long>(p.total_steps), 100 * frac, p.fps, FormatDuration(p.elapsed_s).c_str(),
-                  FormatDuration(eta).c_str(), eval);
-    }
-    std::fflush(stdout);
-  };
-}
-
-void WriteTextAtomically(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp);
-    if (!out) throw std::runtime_error("cannot write " + tmp);
-    out << text;
-  }
-  fs::rename(tmp, path);
-}
 
 void RunRl(const RlArgs& args) {
   torch::set_num_threads(args.threads);

@@ -145,11 +145,33 @@ std::vector<Field> AlgoFields(RlRunConfig& c) {
   throw std::invalid_argument("unknown algo '" + c.algo + "'; expected trpo, ppo or sac");
 }
 
+std::vector<Field> VildFields(RlRunConfig& c) {
+  il::VildConfig& v = c.vild;
+  std::vector<Field> f = {Bind("loss", v.loss), Bind("negative_reward", v.negative_reward),
+                          Bind("reward_bound", v.reward_bound), Bind("gp_lambda", v.gp_lambda),
+                          Bind("gp_center", v.gp_center), Bind("hidden", v.hidden), Bind("activation", v.activation),
+                          Bind("reward_lr", v.reward_lr), Bind("noise_lr", v.noise_lr),
+                          Bind("posterior_lr", v.posterior_lr), BindInt("batch_size", v.batch_size),
+                          BindInt("reward_updates", v.reward_updates), BindInt("q_steps", v.q_steps),
+                          BindInt("q_steps_late", v.q_steps_late), Bind("q_late_fraction", v.q_late_fraction),
+                          BindInt("bc_steps", v.bc_steps), Bind("noise_model", v.noise_model),
+                          Bind("log_c_init", v.log_c_init), Bind("execution_noise", v.execution_noise),
+                          Bind("importance_sampling", v.importance_sampling), Bind("is_proposal", v.is_proposal),
+                          Bind("is_draw", v.is_draw), Bind("psi_coef", v.psi_coef), Bind("psi_l2", v.psi_l2),
+                          Bind("posterior_std", v.posterior_std)};
+  for (Field& x : f) x.name = "vild." + x.name;
+  return f;
+}
+
 std::vector<Field> AllFields(RlRunConfig& c) {
   std::vector<Field> f = {BindInt("steps", c.trainer.total_steps), BindInt("eval_every", c.trainer.eval_every),
                           BindInt("eval_episodes", c.trainer.eval_episodes),
                           BindInt("checkpoint_every", c.trainer.checkpoint_every), Bind("inertia", c.inertia)};
   for (Field& a : AlgoFields(c)) f.push_back(std::move(a));
+  if (c.il == "vild") {
+    f.push_back(Bind("demos", c.demos));
+    for (Field& a : VildFields(c)) f.push_back(std::move(a));
+  }
   return f;
 }
 
@@ -181,12 +203,19 @@ std::string ScalarText(const YAML::Node& node) {
   return node.as<std::string>();
 }
 
-void ApplySection(RlRunConfig& c, const YAML::Node& section, const std::string& where) {
+// Nested maps become dotted keys: `vild: {loss: linear}` sets vild.loss. Keys in `skip` are left alone.
+void ApplySection(RlRunConfig& c, const YAML::Node& section, const std::string& where, const std::string& prefix = "",
+                  const std::string& skip = "") {
   if (!section) return;
   if (!section.IsMap()) throw std::invalid_argument(where + " must be a mapping of key: value");
   for (const auto& kv : section) {
-    const std::string key = kv.first.as<std::string>();
-    Set(c, key, ScalarText(kv.second), where + "." + key);
+    const std::string key = prefix + kv.first.as<std::string>();
+    if (key == skip) continue;
+    if (kv.second.IsMap()) {
+      ApplySection(c, kv.second, where + "." + key, key + ".");
+    } else {
+      Set(c, key, ScalarText(kv.second), where + "." + key);
+    }
   }
 }
 
@@ -195,6 +224,7 @@ void ValidateAll(const RlRunConfig& c) {
   if (c.algo == "trpo") c.agent.trpo.Validate();
   if (c.algo == "ppo") c.agent.ppo.Validate();
   if (c.algo == "sac") c.agent.sac.Validate();
+  if (c.il == "vild") c.vild.Validate();
   if (c.inertia != "legacy" && c.inertia != "modern") {
     throw std::invalid_argument("inertia: '" + c.inertia + "' is unknown; expected legacy or modern");
   }
@@ -221,19 +251,48 @@ RlRunConfig LoadRlConfig(const std::string& yaml_path, const std::string& algo, 
   return c;
 }
 
+RlRunConfig LoadVildConfig(const std::string& vild_yaml, const std::string& rl_config_dir, const std::string& env,
+                           const std::string& rl) {
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(vild_yaml);
+  } catch (const YAML::BadFile&) {
+    throw std::invalid_argument("config file " + vild_yaml + " does not exist or is unreadable");
+  } catch (const YAML::Exception& e) {
+    throw std::invalid_argument("config file " + vild_yaml + ": " + e.what());
+  }
+  std::string algo = rl;
+  for (const char* section : {"default", env.c_str()}) {
+    if (rl.empty() && root[section] && root[section].IsMap() && root[section]["rl"]) {
+      algo = root[section]["rl"].as<std::string>();
+    }
+  }
+  if (algo.empty()) algo = "trpo";
+  RlRunConfig c = LoadRlConfig(rl_config_dir + "/" + algo + ".yaml", algo, env);
+  c.il = "vild";
+  if (algo == "ppo") c.vild.gp_lambda = 0.0;  // the reference code's PPO runs have no gradient penalty
+  ApplySection(c, root["default"], vild_yaml + ": default", "", "rl");
+  ApplySection(c, root[env], vild_yaml + ": " + env, "", "rl");
+  ValidateAll(c);
+  return c;
+}
+
 void ApplyOverride(RlRunConfig& config, const std::string& assignment) {
   const size_t eq = assignment.find('=');
   if (eq == std::string::npos || eq == 0) {
     throw std::invalid_argument("--set '" + assignment + "' must have the form key=value");
   }
-  Set(config, Trim(assignment.substr(0, eq)), Trim(assignment.substr(eq + 1)), "--set " + assignment);
-  ValidateAll(config);
+  RlRunConfig updated = config;  // all or nothing: a rejected value leaves `config` as it was
+  Set(updated, Trim(assignment.substr(0, eq)), Trim(assignment.substr(eq + 1)), "--set " + assignment);
+  ValidateAll(updated);
+  config = std::move(updated);
 }
 
 std::string ToYaml(const RlRunConfig& config) {
   RlRunConfig c = config;
   std::ostringstream out;
   out << "algo: " << c.algo << "\nenv: " << c.env << "\nseed: " << c.seed << "\n";
+  if (!c.il.empty()) out << "il: " << c.il << "\n";
   for (const Field& f : AllFields(c)) out << f.name << ": " << f.get() << "\n";
   return out.str();
 }
@@ -252,9 +311,10 @@ RlRunConfig FromYaml(const std::string& yaml_text, const std::string& origin) {
   c.algo = root["algo"].as<std::string>();
   c.env = root["env"].as<std::string>();
   c.seed = root["seed"].as<uint64_t>();
+  if (root["il"]) c.il = root["il"].as<std::string>();
   for (const auto& kv : root) {
     const std::string key = kv.first.as<std::string>();
-    if (key == "algo" || key == "env" || key == "seed") continue;
+    if (key == "algo" || key == "env" || key == "seed" || key == "il") continue;
     Set(c, key, ScalarText(kv.second), origin + ": " + key);
   }
   ValidateAll(c);

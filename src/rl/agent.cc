@@ -7,6 +7,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "internal.h"
+
 namespace vild::rl {
 
 namespace {
@@ -91,6 +93,8 @@ class OnPolicyAgent final : public Agent {
   }
 
   void set_reward_fn(RewardFn fn) override { reward_fn_ = std::move(fn); }
+  double entropy_coef() const override { return impl_.config().entropy_coef; }
+  void set_execution_noise(double stddev) override { collector_.set_execution_noise(stddev); }
 
   void Save(torch::serialize::OutputArchive& archive) const override {
     torch::serialize::OutputArchive algo;
@@ -129,7 +133,7 @@ class SacAgent final : public Agent {
  public:
   SacAgent(std::unique_ptr<Env> env, const SacConfig& config, uint64_t seed)
       : env_(std::move(env)), sac_(env_->spec(), config, seed), obs_(env_->obs_dim()), next_obs_(env_->obs_dim()),
-        action_(env_->act_dim()), env_action_(env_->act_dim()) {
+        action_(env_->act_dim()), env_action_(env_->act_dim()), noise_rng_(SeedFor(seed, 0xE7)) {
     env_->Reset(Span<double>(obs_), seed);
   }
 
@@ -138,7 +142,10 @@ class SacAgent final : public Agent {
   IterationResult Iterate() override {
     IterationResult r;
     sac_.Act(obs_.data(), /*deterministic=*/false, action_.data());
-    for (int i = 0; i < env_->act_dim(); ++i) env_action_[i] = action_[i] * std::abs(env_->spec().action_space.high[i]);
+    for (int i = 0; i < env_->act_dim(); ++i) {
+      const double u = execution_noise_ > 0 ? action_[i] + execution_noise_ * noise_rng_.Normal() : action_[i];
+      env_action_[i] = u * std::abs(env_->spec().action_space.high[i]);
+    }
     const StepResult s = env_->Step(Span<const double>(env_action_), Span<double>(next_obs_));
     ++total_steps_;
     r.steps = 1;
@@ -164,6 +171,8 @@ class SacAgent final : public Agent {
   }
 
   void set_reward_fn(RewardFn fn) override { sac_.set_reward_fn(std::move(fn)); }
+  double entropy_coef() const override { return sac_.alpha(); }
+  void set_execution_noise(double stddev) override { execution_noise_ = stddev; }
 
   void Save(torch::serialize::OutputArchive& archive) const override {
     torch::serialize::OutputArchive algo;
@@ -173,6 +182,7 @@ class SacAgent final : public Agent {
     archive.write("agent_obs", torch::tensor(obs_, torch::kFloat64));
     archive.write("agent_episode_return", torch::tensor(episode_return_, torch::kFloat64));
     archive.write("agent_total_steps", torch::tensor(total_steps_, torch::kInt64));
+    internal::WriteRng(archive, "agent_noise_rng", noise_rng_);
   }
 
   void Load(torch::serialize::InputArchive& archive) override {
@@ -187,6 +197,7 @@ class SacAgent final : public Agent {
     std::copy(obs.data_ptr<double>(), obs.data_ptr<double>() + obs_.size(), obs_.begin());
     episode_return_ = ret.item<double>();
     total_steps_ = steps.item<int64_t>();
+    internal::ReadRng(archive, "agent_noise_rng", noise_rng_);
   }
 
   void SavePolicy(torch::serialize::OutputArchive& archive) const override {
@@ -204,6 +215,8 @@ class SacAgent final : public Agent {
   std::vector<double> obs_, next_obs_, action_, env_action_;
   double episode_return_ = 0.0;
   int64_t total_steps_ = 0;
+  double execution_noise_ = 0.0;
+  Rng noise_rng_;
 };
 
 class GaussianRunner final : public PolicyRunner {
@@ -213,6 +226,11 @@ class GaussianRunner final : public PolicyRunner {
     torch::NoGradGuard no_grad;
     const torch::Tensor a = policy_->forward(ObsRow(obs, spec_.obs_dim())).mean.contiguous();
     ScaleToEnv(spec_, a.data_ptr<float>(), env_action);
+  }
+  void Act(const double* obs, bool deterministic, at::Generator& gen, double* unit_action) override {
+    torch::NoGradGuard no_grad;
+    const torch::Tensor a = policy_->Act(ObsRow(obs, spec_.obs_dim()), deterministic, gen).contiguous();  // (1, da)
+    for (int i = 0; i < spec_.act_dim(); ++i) unit_action[i] = a.data_ptr<float>()[i];
   }
 
  private:
@@ -227,6 +245,12 @@ class SquashedRunner final : public PolicyRunner {
     torch::NoGradGuard no_grad;
     const torch::Tensor a = policy_->Greedy(ObsRow(obs, spec_.obs_dim())).contiguous();
     ScaleToEnv(spec_, a.data_ptr<float>(), env_action);
+  }
+  void Act(const double* obs, bool deterministic, at::Generator& gen, double* unit_action) override {
+    torch::NoGradGuard no_grad;
+    const torch::Tensor o = ObsRow(obs, spec_.obs_dim());
+    const torch::Tensor a = (deterministic ? policy_->Greedy(o) : policy_->Sample(o, gen).action).contiguous();
+    for (int i = 0; i < spec_.act_dim(); ++i) unit_action[i] = a.data_ptr<float>()[i];
   }
 
  private:

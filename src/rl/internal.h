@@ -8,6 +8,8 @@
 
 #include <torch/torch.h>
 
+#include "vild/core/rng.h"
+
 namespace vild::rl::internal {
 
 // Throws std::invalid_argument("<prefix>.<field> must be <expectation>, got <value>") unless `ok`.
@@ -37,6 +39,20 @@ void ReadSub(torch::serialize::InputArchive& archive, const std::string& key, Lo
   torch::serialize::InputArchive sub;
   archive.read(key, sub);
   object.load(sub);
+}
+
+// A vild::Rng's state as a (4) int64 tensor in `archive`, and back.
+inline void WriteRng(torch::serialize::OutputArchive& archive, const std::string& key, const Rng& rng) {
+  std::vector<int64_t> s(4);
+  for (size_t i = 0; i < 4; ++i) s[i] = static_cast<int64_t>(rng.state()[i]);
+  archive.write(key, torch::tensor(s, torch::kInt64));
+}
+inline void ReadRng(torch::serialize::InputArchive& archive, const std::string& key, Rng& rng) {
+  torch::Tensor t;
+  archive.read(key, t);
+  Rng::State s;
+  for (size_t i = 0; i < 4; ++i) s[i] = static_cast<uint64_t>(t[static_cast<int64_t>(i)].item<int64_t>());
+  rng.set_state(s);
 }
 
 }  // namespace vild::rl::internal

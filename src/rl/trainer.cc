@@ -80,12 +80,20 @@ Trainer::Trainer(const TrainerConfig& config, std::unique_ptr<Agent> agent, std:
   for (const std::string& k : agent_->MetricKeys()) csv_keys_.push_back(k);
 }
 
+void Trainer::set_hooks(TrainerHooks* hooks) {
+  hooks_ = hooks;
+  if (hooks_ != nullptr) {
+    for (const std::string& k : hooks_->MetricKeys()) csv_keys_.push_back(k);
+  }
+}
+
 void Trainer::Evaluate() {
   const EvalResult e = EvaluateGreedy([this](const double* o, double* a) { agent_->ActGreedy(o, a); }, *eval_env_,
                                       config_.eval_episodes);
   last_eval_ = {{"eval/mean_reward", e.mean_return}, {"eval/std_error", e.std_error},
                 {"eval/mean_ep_length", e.mean_length}};
   evals_.emplace_back(steps_, e.mean_return);
+  if (hooks_ != nullptr) hooks_->OnEvaluate(steps_, e);
   if (e.mean_return > best_eval_) {
     best_eval_ = e.mean_return;
     if (!config_.out_dir.empty()) SavePolicyFile(*agent_, config_.out_dir + "/best_model.pt");
@@ -137,18 +145,28 @@ void Trainer::Run(bool resume) {
   }
   const auto start = Clock::now();
   const double elapsed_before = elapsed_s_;
-  Metrics last_train;
+  Metrics last_train, last_hooks;
+  const auto with_hooks = [&] {
+    Metrics m = last_train;
+    m.insert(m.end(), last_hooks.begin(), last_hooks.end());
+    return m;
+  };
   while (steps_ < config_.total_steps) {
     if (steps_ >= next_eval_) {  // before this step's update, so step 0 evaluates the untrained policy
       Evaluate();
       elapsed_s_ = elapsed_before + std::chrono::duration<double>(Clock::now() - start).count();
-      WriteRow(last_train);
+      WriteRow(with_hooks());
       while (next_eval_ <= steps_) next_eval_ += config_.eval_every;
     }
+    if (hooks_ != nullptr) hooks_->BeforeIterate(steps_);
     IterationResult r = agent_->Iterate();
     steps_ += r.steps;
     ++iterations_;
     if (!r.metrics.empty()) last_train = r.metrics;
+    if (hooks_ != nullptr) {
+      Metrics extra = hooks_->AfterIterate();
+      if (!extra.empty()) last_hooks = std::move(extra);
+    }
     elapsed_s_ = elapsed_before + std::chrono::duration<double>(Clock::now() - start).count();
     for (size_t i = 0; i < r.episode_returns.size(); ++i) {
       ++episodes_;
@@ -167,7 +185,7 @@ void Trainer::Run(bool resume) {
   }
   if (steps_ >= next_eval_) {  // the final policy, when it falls on the schedule (eval_every divides steps)
     Evaluate();
-    WriteRow(last_train);
+    WriteRow(with_hooks());
     while (next_eval_ <= steps_) next_eval_ += config_.eval_every;
   }
   if (!dir.empty()) {
@@ -180,6 +198,11 @@ void Trainer::SaveCheckpoint(const std::string& path) const {
   torch::serialize::OutputArchive archive, agent;
   agent_->Save(agent);
   archive.write("agent", agent);
+  if (hooks_ != nullptr) {
+    torch::serialize::OutputArchive hooks;
+    hooks_->Save(hooks);
+    archive.write("hooks", hooks);
+  }
   WriteEnvState(archive, "eval_env", eval_env_->GetState());
   archive.write("trainer_counters",
                 torch::tensor(std::vector<int64_t>{steps_, iterations_, episodes_, next_eval_, next_checkpoint_}));
@@ -204,6 +227,11 @@ void Trainer::LoadCheckpoint(const std::string& path) {
   archive.load_from(path);
   archive.read("agent", agent);
   agent_->Load(agent);
+  if (hooks_ != nullptr) {
+    torch::serialize::InputArchive hooks;
+    archive.read("hooks", hooks);
+    hooks_->Load(hooks);
+  }
   eval_env_->SetState(ReadEnvState(archive, "eval_env"));
   torch::Tensor counters, elapsed, best, returns, lengths, evals, last_eval;
   archive.read("trainer_counters", counters);

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "vild/il/vild.h"
 #include "vild/rl/agent.h"
 #include "vild/rl/trainer.h"
 
@@ -18,11 +19,20 @@ struct RlRunConfig {
   std::string inertia = "legacy";  // MuJoCo inertia mode
   rl::TrainerConfig trainer;
   rl::AgentConfigs agent;
+  // Imitation learning (`vild train`): il = "vild" adds the demos path and the `vild.*` keys.
+  std::string il;     // "" (plain RL) | "vild"
+  std::string demos;  // dataset file
+  il::VildConfig vild;
 };
 
 // Defaults for `algo` on `env`: the struct defaults, then the file's `default:` section, then its `<env>:`
 // section. A missing file is an error; unknown keys or bad values name the file, section, key and value.
 RlRunConfig LoadRlConfig(const std::string& yaml_path, const std::string& algo, const std::string& env);
+// `vild train`: the RL algorithm is `rl` if given, else the file's `rl:` key for `env` (or its default
+// section's, or trpo); its hyper-parameters come from `<rl_config_dir>/<rl>.yaml`, then the VILD file's
+// `default:` and `<env>:` sections override RL keys and the nested `vild:` keys (vild.loss, ...).
+RlRunConfig LoadVildConfig(const std::string& vild_yaml, const std::string& rl_config_dir, const std::string& env,
+                           const std::string& rl);
 // Applies "key=value" (the algorithm's field names, or trainer keys steps / eval_every / eval_episodes /
 // checkpoint_every, or inertia); throws std::invalid_argument naming the key or value.
 void ApplyOverride(RlRunConfig& config, const std::string& assignment);

@@ -38,6 +38,10 @@ class Agent {
   // The greedy (test) action for one observation, in the env's units (scaled from [-1, 1]).
   virtual void ActGreedy(const double* obs, double* env_action) = 0;
   virtual void set_reward_fn(RewardFn fn) = 0;
+  // The policy's entropy weight: the fixed coefficient (TRPO, PPO) or SAC's current alpha.
+  virtual double entropy_coef() const = 0;
+  // Executes a + std N(0, I) while storing the pre-noise a (VILD's Sigma^{1/2}); 0 (default): a itself.
+  virtual void set_execution_noise(double stddev) = 0;
   // Everything to resume bit-identically: algorithm, training env and collector state.
   virtual void Save(torch::serialize::OutputArchive& archive) const = 0;
   virtual void Load(torch::serialize::InputArchive& archive) = 0;
@@ -50,6 +54,8 @@ class PolicyRunner {
  public:
   virtual ~PolicyRunner() = default;
   virtual void ActGreedy(const double* obs, double* env_action) = 0;
+  // The policy's action in its own [-1, 1] units: a sample (the rollout action) or the greedy one.
+  virtual void Act(const double* obs, bool deterministic, at::Generator& gen, double* unit_action) = 0;
 };
 
 // Reads a file written by SavePolicy (via SavePolicyFile); checks it matches `spec`.

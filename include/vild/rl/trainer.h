@@ -32,6 +32,19 @@ struct ProgressInfo {
   bool has_eval = false;
 };
 
+// Extra state a run drives alongside the agent (imitation learning's reward model): called around every
+// iteration and evaluation, and saved inside the trainer's checkpoint.
+class TrainerHooks {
+ public:
+  virtual ~TrainerHooks() = default;
+  virtual void BeforeIterate(int64_t steps) { (void)steps; }
+  virtual Metrics AfterIterate() { return {}; }                   // extra columns of the training row
+  virtual std::vector<std::string> MetricKeys() const { return {}; }  // their keys, fixed per run
+  virtual void OnEvaluate(int64_t steps, const EvalResult& result) { (void)steps, (void)result; }
+  virtual void Save(torch::serialize::OutputArchive& archive) const { (void)archive; }
+  virtual void Load(torch::serialize::InputArchive& archive) { (void)archive; }
+};
+
 class Trainer {
  public:
   // `eval_env` is a separate instance, seeded once and never reseeded (the reference code's protocol).
@@ -40,6 +53,8 @@ class Trainer {
   // Trains until total_steps; resumes from `out_dir/checkpoint.pt` when `resume` is true.
   void Run(bool resume = false);
   void set_progress_callback(std::function<void(const ProgressInfo&)> cb) { progress_ = std::move(cb); }
+  // Not owned; set before Run. Its MetricKeys become progress.csv columns.
+  void set_hooks(TrainerHooks* hooks);
 
   Agent& agent() { return *agent_; }
   int64_t steps() const { return steps_; }
@@ -57,6 +72,7 @@ class Trainer {
   std::unique_ptr<Agent> agent_;
   std::unique_ptr<Env> eval_env_;
   std::function<void(const ProgressInfo&)> progress_;
+  TrainerHooks* hooks_ = nullptr;
   int64_t steps_ = 0;
   int64_t iterations_ = 0;
   int64_t episodes_ = 0;

@@ -1,0 +1,28 @@
+# VILD run settings per env id (RL-Zoo style): `rl` picks the RL inner loop, whose hyper-parameters come from
+# configs/<rl>.yaml; any RL or trainer key may be overridden here; VILD's own keys sit under `vild:`.
+# Values are the paper's per-task settings as the reference code runs them (vild_method.md §1.11, §2.3).
+# `vild train --set vild.importance_sampling=none` gives "VILD (w/o IS)".
+default:
+  rl: trpo
+  vild:
+    loss: linear              # r = 5 sigmoid(d); gradient penalty 10 (0 when rl is ppo)
+    importance_sampling: truncated
+    noise_model: gaussian
+    reward_updates: 5
+    q_steps: 10
+    q_steps_late: 1
+    bc_steps: 1000
+HalfCheetah-v2: {rl: trpo}
+Ant-v2: {rl: trpo}
+Walker2d-v2: {rl: trpo}
+Hopper-v2: {rl: trpo}
+Humanoid-v2: {rl: sac}
+Pendulum-v0:
+  rl: trpo
+  vild:
+    loss: log-sigmoid
+LunarLanderContinuous-v2:
+  rl: ppo
+  vild:
+    loss: log-sigmoid
+    negative_reward: true

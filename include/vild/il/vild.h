@@ -1,0 +1,196 @@
+#pragma once
+// VILD (Tangkaratt et al., ICML 2020) as its reference code runs it (vild_method.md §1.8, §2.5):
+// a reward r_phi(s, a), a per-demonstrator noise model p_omega(u | a, k) with covariance C(k) = diag(c_k), and a
+// variational posterior q_psi(a | s, u, k) over the intended action. Each "discriminator call" takes q_step
+// (q_psi, omega) steps on uniform demo batches, then one reward step whose demo batch is drawn by importance
+// sampling toward low-noise demonstrators; the RL agent then maximises r_phi on its own rollouts.
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <torch/torch.h>
+
+#include "vild/core/rng.h"
+#include "vild/data/dataset.h"
+#include "vild/nn/mlp.h"
+#include "vild/nn/policies.h"
+
+namespace vild::il {
+
+struct VildConfig {
+  std::string loss = "linear";  // linear: r = bound * sigmoid(d) | log-sigmoid: r = log D (Eq. 36, "BCE")
+  bool negative_reward = false;  // log-sigmoid only: labels swapped, r = log(1 - D') <= 0 (LunarLander)
+  double reward_bound = 5.0;     // the linear loss's bound (clip_discriminator)
+  double gp_lambda = 10.0;       // gradient penalty weight (0 with PPO in the paper)
+  double gp_center = 1.0;        // penalty (||grad|| - center)^2
+  std::vector<int64_t> hidden = {100, 100};  // reward net and q_psi trunk
+  std::string activation = "auto";  // tanh | relu | auto: the RL policy's (tanh for TRPO, relu for PPO/SAC)
+  double reward_lr = 3e-4;       // Adam, learning_rate_d
+  double noise_lr = 3e-4;        // Adam for omega, learning_rate_d
+  double posterior_lr = 3e-4;    // Adam for q_psi, learning_rate_pv
+  int64_t batch_size = 256;      // demo mini-batch of every update
+  int reward_updates = 5;        // discriminator calls per on-policy iteration (SAC: one per env step)
+  int q_steps = 10;              // (q_psi, omega) steps per call early in training
+  int q_steps_late = 1;          // ... after q_late_fraction of the total env steps
+  double q_late_fraction = 0.25;
+  int64_t bc_steps = 1000;       // least-squares pre-training of q_psi's mean toward u
+  std::string noise_model = "gaussian";  // gaussian | laplace (appendix A.4)
+  double log_c_init = -1.0;      // log c_{k,d} at start
+  double execution_noise = 1e-8; // std of the noise the agent's executed action gets (Sigma^{1/2})
+  std::string importance_sampling = "truncated";  // none | untruncated | truncated | unit (per_alpha 0/1/2/3)
+  std::string is_proposal = "geomean";  // geomean: p(k) ~ 1/geomean_d(c_k) (code) | inverse-l1: ~ ||C^-1||_1 (paper)
+  std::string is_draw = "reference";    // reference index arithmetic (in effect with replacement) | without-replacement
+  double psi_coef = 1.0;         // divisor of the reward-minus-entropy term in the q_psi loss
+  double psi_l2 = 1e-3;          // q_psi's L2 on its mean and log-std
+  std::string posterior_std = "auto";  // parameter (on-policy) | heads (SAC) | auto: from the RL algorithm
+  void Validate() const;               // throws std::invalid_argument naming the field and value
+};
+
+// Demonstrations as tensors, rows grouped by demonstrator (Dataset's order).
+struct DemoTensors {
+  torch::Tensor obs;      // (N, obs_dim) f32
+  torch::Tensor actions;  // (N, act_dim) f32, the noisy u
+  torch::Tensor k;        // (N) int64
+  std::vector<data::IndexRange> ranges;  // (K) rows of each demonstrator
+  int64_t size() const { return obs.size(0); }
+  int64_t num_demonstrators() const { return static_cast<int64_t>(ranges.size()); }
+};
+DemoTensors ToTensors(const data::Dataset& dataset);
+
+// r_phi: MLP(s, a) -> logit d (output x0.1).
+class RewardNetImpl : public torch::nn::Module {
+ public:
+  RewardNetImpl(int64_t obs_dim, int64_t act_dim, const std::vector<int64_t>& hidden, nn::Activation activation);
+  torch::Tensor Logit(const torch::Tensor& obs, const torch::Tensor& action);  // (B, ds), (B, da) -> (B)
+
+ private:
+  nn::Mlp net_{nullptr};
+};
+TORCH_MODULE(RewardNet);
+
+// q_psi(a | s, u, k): trunk on (s, u), one tanh-mean head per demonstrator, log-std either a free (K, da)
+// parameter (on-policy, not clamped) or per-k linear heads clamped to [-20, 2] (SAC). Samples are
+// tanh(mean + sigma eps), with the log-Jacobian in the log-density (vild_method.md §2.4).
+class PosteriorImpl : public torch::nn::Module {
+ public:
+  PosteriorImpl(int64_t obs_dim, int64_t act_dim, int64_t num_demonstrators, const std::vector<int64_t>& hidden,
+                nn::Activation activation, bool state_dependent_std);
+  struct Dist {
+    torch::Tensor mean;     // (B, da) tanh-bounded
+    torch::Tensor log_std;  // (B, da)
+  };
+  Dist forward(const torch::Tensor& obs, const torch::Tensor& u, const torch::Tensor& k);
+  struct Sample {
+    torch::Tensor action;    // (B, da) in (-1, 1)
+    torch::Tensor log_prob;  // (B) summed over dims, tanh-corrected
+  };
+  Sample SampleWithNoise(const Dist& dist, const torch::Tensor& eps) const;  // eps (B, da)
+
+ private:
+  nn::Mlp trunk_{nullptr};
+  torch::Tensor mean_w_, mean_b_;        // (K, da, H), (K, da)
+  torch::Tensor std_w_, std_b_;          // heads: (K, da, H), (K, da); parameter: std_b_ (K, da), std_w_ undefined
+  bool state_dependent_std_;
+};
+TORCH_MODULE(Posterior);
+
+// p_omega: log c_{k,d}, one learnable log-variance (Gaussian) or log-scale (Laplace) per demonstrator and dim.
+class NoiseModelImpl : public torch::nn::Module {
+ public:
+  NoiseModelImpl(int64_t num_demonstrators, int64_t act_dim, double log_c_init);
+  torch::Tensor C(const torch::Tensor& k) const;  // (B) -> (B, da): exp(log c) + 1e-8
+  torch::Tensor log_c;                            // (K, da) parameter
+};
+TORCH_MODULE(NoiseModel);
+
+// One importance-sampled reward batch.
+struct IsBatch {
+  torch::Tensor index;    // (B) int64 demo rows
+  torch::Tensor weight;   // (B) f32: w(k) for the demo term
+  std::vector<double> proposal;  // (K) p~(k)
+};
+
+struct VildMetrics {
+  double posterior_loss = 0.0;  // last q_psi step
+  double noise_loss = 0.0;      // last omega step
+  double reward_loss = 0.0;     // last reward step (before the penalty)
+  double gradient_penalty = 0.0;
+  double demo_reward = 0.0;     // mean r(s, a~) of the last reward batch (weighted)
+  double agent_reward = 0.0;    // mean r(s, a) of the agent batch
+  double is_weight_mean = 1.0;
+  int q_steps = 0;              // (q_psi, omega) steps per call at the last call
+  int64_t calls = 0;            // discriminator calls so far
+};
+
+// A demonstrator's estimated quality (smaller c = better).
+struct DemonstratorQuality {
+  int64_t k = 0;
+  std::vector<double> c;  // (da) exp(log c_{k,d})
+  double c_mean = 0.0;    // ||c_k||_1 / d_a: the arithmetic mean the reference code logs
+  int rank = 0;           // 1 = best (smallest c_mean)
+};
+
+class Vild {
+ public:
+  // entropy_coef: alpha of the q_psi entropy term (the RL's coefficient; SAC's current alpha is passed per call).
+  Vild(const data::Dataset& demos, const VildConfig& config, const std::string& rl_algo, int64_t total_env_steps,
+       uint64_t seed);
+
+  // Least-squares pre-training of q_psi's mean toward u: ceil(bc_steps / (N / B)) epochs in file order.
+  double PretrainPosterior();
+  // One discriminator call on the agent batch (obs (F, ds), pre-noise actions (F, da)); env_steps decides q_step.
+  VildMetrics DiscriminatorCall(const torch::Tensor& agent_obs, const torch::Tensor& agent_actions,
+                                int64_t env_steps, double entropy_coef);
+  // The reward the RL agent maximises, detached: (B).
+  torch::Tensor Reward(const torch::Tensor& obs, const torch::Tensor& actions);
+
+  // The building blocks (public for tests).
+  torch::Tensor UniformIndex();                                   // (B) first B of a fresh permutation
+  double UpdatePosterior(const torch::Tensor& index, double entropy_coef);
+  double UpdateNoise(const torch::Tensor& index);
+  IsBatch ImportanceSample();
+  std::vector<double> Proposal() const;                           // (K) p~(k)
+  double UpdateReward(const torch::Tensor& demo_obs, const torch::Tensor& demo_actions, const torch::Tensor& weight,
+                      const torch::Tensor& agent_obs, const torch::Tensor& agent_actions, VildMetrics* metrics);
+  torch::Tensor RewardFromLogit(const torch::Tensor& logit) const;  // the RL reward of a logit
+  torch::Tensor GpOutput(const torch::Tensor& obs, const torch::Tensor& actions);  // the output the GP differentiates
+
+  // Loss terms (for tests): the q_psi loss of one antithetic pair batch and the omega loss.
+  torch::Tensor PosteriorLoss(const torch::Tensor& obs, const torch::Tensor& u, const torch::Tensor& k,
+                              const torch::Tensor& eps, double entropy_coef);
+  torch::Tensor NoiseLoss(const torch::Tensor& u, const torch::Tensor& a, const torch::Tensor& k);
+
+  std::vector<DemonstratorQuality> Quality() const;
+  const VildConfig& config() const { return config_; }
+  const DemoTensors& demos() const { return demos_; }
+  RewardNet& reward_net() { return reward_net_; }
+  Posterior& q_psi() { return q_psi_; }
+  NoiseModel& noise_model() { return noise_; }
+  at::Generator& generator() { return gen_; }
+  int64_t calls() const { return calls_; }
+
+  void Save(torch::serialize::OutputArchive& archive) const;
+  void Load(torch::serialize::InputArchive& archive);
+
+ private:
+  int QSteps(int64_t env_steps) const;
+  torch::Tensor ErrorTerm(const torch::Tensor& u, const torch::Tensor& a, const torch::Tensor& c) const;  // (B', da)
+
+  VildConfig config_;
+  DemoTensors demos_;
+  int64_t obs_dim_, act_dim_, num_k_;
+  int64_t total_env_steps_;
+  bool on_policy_;
+  bool laplace_;
+  at::Generator gen_;
+  Rng rng_;  // importance-sampling draws (scalar index arithmetic)
+  RewardNet reward_net_{nullptr};
+  Posterior q_psi_{nullptr};
+  NoiseModel noise_{nullptr};
+  std::unique_ptr<torch::optim::Adam> reward_opt_, posterior_opt_, noise_opt_;
+  int64_t calls_ = 0;
+};
+
+}  // namespace vild::il

@@ -1,0 +1,195 @@
+#include "vild/il/vild_run.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <numeric>
+#include <sstream>
+#include <stdexcept>
+
+#include <nlohmann/json.hpp>
+
+namespace vild::il {
+
+namespace {
+
+std::vector<double> AverageRanks(const std::vector<double>& v) {
+  std::vector<size_t> order(v.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return v[a] < v[b]; });
+  std::vector<double> rank(v.size());
+  for (size_t i = 0; i < order.size();) {
+    size_t j = i;
+    while (j + 1 < order.size() && v[order[j + 1]] == v[order[i]]) ++j;
+    const double r = 0.5 * static_cast<double>(i + j) + 1.0;  // ties share their mean rank
+    for (size_t t = i; t <= j; ++t) rank[order[t]] = r;
+    i = j + 1;
+  }
+  return rank;
+}
+
+void WriteAtomically(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::trunc);
+    if (!out) throw std::runtime_error("cannot write " + tmp);
+    out << text;
+  }
+  std::filesystem::rename(tmp, path);
+}
+
+}  // namespace
+
+double SpearmanCorrelation(const std::vector<double>& x, const std::vector<double>& y) {
+  if (x.size() != y.size() || x.size() < 2) return NAN;
+  const std::vector<double> rx = AverageRanks(x), ry = AverageRanks(y);
+  const double n = static_cast<double>(x.size());
+  const double mx = std::accumulate(rx.begin(), rx.end(), 0.0) / n, my = std::accumulate(ry.begin(), ry.end(), 0.0) / n;
+  double sxy = 0, sxx = 0, syy = 0;
+  for (size_t i = 0; i < rx.size(); ++i) {
+    sxy += (rx[i] - mx) * (ry[i] - my);
+    sxx += (rx[i] - mx) * (rx[i] - mx);
+    syy += (ry[i] - my) * (ry[i] - my);
+  }
+  if (sxx == 0 || syy == 0) return NAN;
+  return sxy / std::sqrt(sxx * syy);
+}
+
+QualityReport MakeQualityReport(const Vild& vild, const data::Dataset& demos, int64_t steps) {
+  QualityReport r;
+  r.steps = steps;
+  r.quality = vild.Quality();
+  std::vector<double> c, noise, ret;
+  bool all_noise = true, all_return = true;
+  for (const auto& q : r.quality) {
+    c.push_back(q.c_mean);
+    const auto& info = demos.demonstrators[static_cast<size_t>(q.k)];
+    all_noise = all_noise && info.noise_level.has_value();
+    all_return = all_return && info.true_mean_return.has_value();
+    noise.push_back(info.noise_level.value_or(NAN));
+    ret.push_back(info.true_mean_return.value_or(NAN));
+  }
+  if (all_noise) r.spearman_noise = SpearmanCorrelation(c, noise);
+  if (all_return) r.spearman_return = SpearmanCorrelation(c, ret);
+  return r;
+}
+
+std::string FormatQualityTable(const QualityReport& report, const data::Dataset& demos) {
+  std::vector<const DemonstratorQuality*> ranked;
+  for (const auto& q : report.quality) ranked.push_back(&q);
+  std::sort(ranked.begin(), ranked.end(), [](auto* a, auto* b) { return a->rank < b->rank; });
+  std::ostringstream out;
+  char line[256];
+  std::snprintf(line, sizeof(line), "%4s %4s  %-20s %10s %12s %10s\n", "rank", "k", "name", "true noise",
+                "true return", "c_k (mean)");
+  out << line;
+  for (const auto* q : ranked) {
+    const auto& info = demos.demonstrators[static_cast<size_t>(q->k)];
+    char noise[32] = "-", ret[32] = "-";
+    if (info.noise_level) std::snprintf(noise, sizeof(noise), "%.3f", *info.noise_level);
+    if (info.true_mean_return) std::snprintf(ret, sizeof(ret), "%.1f", *info.true_mean_return);
+    std::snprintf(line, sizeof(line), "%4d %4lld  %-20s %10s %12s %10.4f\n", q->rank, static_cast<long long>(q->k),
+                  info.name.substr(0, 20).c_str(), noise, ret, q->c_mean);
+    out << line;
+  }
+  if (!std::isnan(report.spearman_noise)) {
+    std::snprintf(line, sizeof(line), "Spearman(c_k, true noise level) = %.3f\n", report.spearman_noise);
+    out << line;
+  }
+  if (!std::isnan(report.spearman_return)) {
+    std::snprintf(line, sizeof(line), "Spearman(c_k, true return) = %.3f\n", report.spearman_return);
+    out << line;
+  }
+  return out.str();
+}
+
+std::string QualityJson(const QualityReport& report, const data::Dataset& demos) {
+  nlohmann::json j;
+  j["total_timesteps"] = report.steps;
+  j["spearman_noise"] = std::isnan(report.spearman_noise) ? nlohmann::json() : nlohmann::json(report.spearman_noise);
+  j["spearman_return"] =
+      std::isnan(report.spearman_return) ? nlohmann::json() : nlohmann::json(report.spearman_return);
+  j["demonstrators"] = nlohmann::json::array();
+  for (const auto& q : report.quality) {
+    const auto& info = demos.demonstrators[static_cast<size_t>(q.k)];
+    j["demonstrators"].push_back({{"k", q.k},
+                                  {"name", info.name},
+                                  {"noise_type", info.noise_type},
+                                  {"noise_level", info.noise_level ? nlohmann::json(*info.noise_level) : nlohmann::json()},
+                                  {"true_mean_return", info.true_mean_return ? nlohmann::json(*info.true_mean_return)
+                                                                             : nlohmann::json()},
+                                  {"c", q.c},
+                                  {"c_mean", q.c_mean},
+                                  {"rank", q.rank}});
+  }
+  return j.dump(2) + "\n";
+}
+
+VildHooks::VildHooks(Vild& vild, rl::Agent& agent, const data::Dataset& demos, std::string out_dir)
+    : vild_(vild), agent_(agent), demos_(demos), out_dir_(std::move(out_dir)) {
+  logged_k_ = std::min<int64_t>(20, vild_.demos().num_demonstrators());
+  agent_.set_execution_noise(vild_.config().execution_noise);
+  const bool sac = agent_.algo() == "sac";
+  agent_.set_reward_fn([this, sac](const torch::Tensor& obs, const torch::Tensor& actions, const torch::Tensor&) {
+    const auto t0 = std::chrono::steady_clock::now();
+    // On-policy: reward_updates calls, each with the whole batch as agent data; SAC: one per replay batch.
+    const int calls = sac ? 1 : vild_.config().reward_updates;
+    const int64_t env_steps = steps_ + (sac ? 1 : obs.size(0));  // the counter after this iteration's rollout
+    for (int i = 0; i < calls; ++i) last_ = vild_.DiscriminatorCall(obs, actions, env_steps, agent_.entropy_coef());
+    updated_ = true;
+    disc_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return vild_.Reward(obs, actions);  // after the updates, as the reference code
+  });
+}
+
+std::vector<std::string> VildHooks::MetricKeys() const {
+  std::vector<std::string> keys = {"vild/posterior_loss", "vild/noise_loss",   "vild/reward_loss",
+                                   "vild/gradient_penalty", "vild/demo_reward", "vild/agent_reward",
+                                   "vild/is_weight_mean",  "vild/q_steps"};
+  for (int64_t k = 0; k < logged_k_; ++k) keys.push_back("vild/c_" + std::to_string(k));
+  return keys;
+}
+
+rl::Metrics VildHooks::AfterIterate() {
+  if (!updated_) return {};
+  updated_ = false;
+  rl::Metrics m = {{"vild/posterior_loss", last_.posterior_loss}, {"vild/noise_loss", last_.noise_loss},
+                   {"vild/reward_loss", last_.reward_loss},       {"vild/gradient_penalty", last_.gradient_penalty},
+                   {"vild/demo_reward", last_.demo_reward},       {"vild/agent_reward", last_.agent_reward},
+                   {"vild/is_weight_mean", last_.is_weight_mean}, {"vild/q_steps", double(last_.q_steps)}};
+  const auto q = vild_.Quality();
+  for (int64_t k = 0; k < logged_k_; ++k) m.emplace_back("vild/c_" + std::to_string(k), q[static_cast<size_t>(k)].c_mean);
+  return m;
+}
+
+void VildHooks::OnEvaluate(int64_t steps, const rl::EvalResult&) {
+  report_ = MakeQualityReport(vild_, demos_, steps);
+  if (!out_dir_.empty()) {
+    WriteAtomically(out_dir_ + "/demonstrator_quality.json", QualityJson(report_, demos_));
+    const std::string csv = out_dir_ + "/demonstrator_quality.csv";
+    const bool fresh = !std::filesystem::exists(csv);
+    std::ofstream out(csv, std::ios::app);
+    if (fresh) out << "total_timesteps,k,name,c_mean,rank\n";
+    for (const auto& q : report_.quality) {
+      out << steps << "," << q.k << "," << demos_.demonstrators[static_cast<size_t>(q.k)].name << "," << q.c_mean << ","
+          << q.rank << "\n";
+    }
+  }
+  if (report_cb_) report_cb_(report_);
+}
+
+void VildHooks::Save(torch::serialize::OutputArchive& archive) const {
+  torch::serialize::OutputArchive v;
+  vild_.Save(v);
+  archive.write("vild", v);
+}
+
+void VildHooks::Load(torch::serialize::InputArchive& archive) {
+  torch::serialize::InputArchive v;
+  archive.read("vild", v);
+  vild_.Load(v);
+}
+
+}  // namespace vild::il

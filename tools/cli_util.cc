@@ -1,0 +1,61 @@
+// Helpers shared by the CLI's training commands.
+#include "cli_util.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+
+namespace vild::cli {
+
+namespace fs = std::filesystem;
+
+double Median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+std::string FormatDuration(double s) {
+  char buf[32];
+  const int t = static_cast<int>(s);
+  std::snprintf(buf, sizeof(buf), "%d:%02d:%02d", t / 3600, (t / 60) % 60, t % 60);
+  return buf;
+}
+
+std::function<void(const rl::ProgressInfo&)> MakeReporter() {
+  const bool tty = isatty(fileno(stdout));
+  return [tty](const rl::ProgressInfo& p) {
+    const double frac = static_cast<double>(p.steps) / static_cast<double>(p.total_steps);
+    const double eta = p.fps > 0 ? (p.total_steps - p.steps) / p.fps : 0.0;
+    char eval[48] = "";
+    if (p.has_eval) std::snprintf(eval, sizeof(eval), "  eval %.1f", p.last_eval_return);
+    if (tty) {
+      const int width = 30, filled = static_cast<int>(frac * width);
+      std::printf("\r[%s%s] %lld/%lld  %.0f sps  ETA %s%s   ", std::string(filled, '#').c_str(),
+                  std::string(width - filled, ' ').c_str(), static_cast<long long>(p.steps),
+                  static_cast<long long>(p.total_steps), p.fps, FormatDuration(eta).c_str(), eval);
+      if (p.steps >= p.total_steps) std::printf("\n");
+    } else {
+      std::printf("steps %lld/%lld (%.1f%%)  %.0f sps  elapsed %s  ETA %s%s\n", static_cast<long long>(p.steps),
+                  static_cast<long long>(p.total_steps), 100 * frac, p.fps, FormatDuration(p.elapsed_s).c_str(),
+                  FormatDuration(eta).c_str(), eval);
+    }
+    std::fflush(stdout);
+  };
+}
+
+void WriteTextAtomically(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp);
+    if (!out) throw std::runtime_error("cannot write " + tmp);
+    out << text;
+  }
+  fs::rename(tmp, path);
+}
+
+}  // namespace vild::cli

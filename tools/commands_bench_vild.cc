@@ -1,0 +1,140 @@
+// `vild bench vild`: the cost of VILD's updates, split into q_psi, omega, importance sampling and the reward
+// step, on the shapes of the paper's runs (HalfCheetah + TRPO: 10 x 1000 demos, 1000-row agent batches;
+// Humanoid + SAC: 256-row replay batches), next to the reference PyTorch code's figures on this machine.
+#include <chrono>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include <torch/torch.h>
+
+#include "cli_util.h"
+#include "commands.h"
+#include "vild/il/vild.h"
+
+namespace vild::cli {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+struct BenchVildArgs {
+  int rounds = 5;
+  int threads = 1;
+  uint64_t seed = 0;
+};
+
+// Random demonstrations of the given shape (the cost does not depend on the values).
+data::Dataset SyntheticDemos(int64_t ds, int64_t da, int64_t k_count, int64_t per_k, uint64_t seed) {
+  data::Dataset d;
+  d.meta.env_id = "synthetic";
+  d.meta.obs_dim = ds;
+  d.meta.act_dim = da;
+  d.meta.source = "bench";
+  Rng rng(seed);
+  for (int64_t k = 0; k < k_count; ++k) {
+    d.demonstrators.push_back({"k" + std::to_string(k), "gaussian", 0.1 * double(k), std::nullopt});
+    for (int64_t i = 0; i < per_k; ++i) {
+      for (int64_t j = 0; j < ds; ++j) d.observations.push_back(static_cast<float>(rng.Normal()));
+      for (int64_t j = 0; j < da; ++j) d.actions.push_back(static_cast<float>(rng.Normal()));
+      d.demonstrator.push_back(static_cast<int32_t>(k));
+      d.episode.push_back(static_cast<int32_t>(k));
+      d.step.push_back(static_cast<int32_t>(i));
+      d.terminated.push_back(i + 1 == per_k ? 1 : 0);
+      d.truncated.push_back(0);
+    }
+  }
+  return d;
+}
+
+double Ms(Clock::time_point a, Clock::time_point b) { return 1e3 * std::chrono::duration<double>(b - a).count(); }
+
+struct Split {
+  std::vector<double> posterior, noise, is, reward, call;
+};
+
+// One discriminator call's parts, timed separately with the same work as Vild::DiscriminatorCall.
+void TimeCall(il::Vild& v, const torch::Tensor& agent_obs, const torch::Tensor& agent_act, int q_steps, Split& s) {
+  const auto t0 = Clock::now();
+  double posterior = 0, noise = 0;
+  for (int i = 0; i < q_steps; ++i) {
+    const auto a = Clock::now();
+    const torch::Tensor index = v.UniformIndex();
+    v.UpdatePosterior(index, 1e-4);
+    const auto b = Clock::now();
+    v.UpdateNoise(index);
+    noise += Ms(b, Clock::now());
+    posterior += Ms(a, b);
+  }
+  const auto c = Clock::now();
+  const il::IsBatch is = v.ImportanceSample();
+  const auto d = Clock::now();
+  torch::Tensor a_tilde;
+  const torch::Tensor obs = v.demos().obs.index_select(0, is.index);
+  {
+    torch::NoGradGuard no_grad;
+    const torch::Tensor u = v.demos().actions.index_select(0, is.index), k = v.demos().k.index_select(0, is.index);
+    a_tilde = v.q_psi()->SampleWithNoise(v.q_psi()->forward(obs, u, k), torch::randn_like(u)).action;
+  }
+  v.UpdateReward(obs, a_tilde, is.weight, agent_obs, agent_act, nullptr);
+  const auto e = Clock::now();
+  s.posterior.push_back(posterior);
+  s.noise.push_back(noise);
+  s.is.push_back(Ms(c, d));
+  s.reward.push_back(Ms(d, e));
+  s.call.push_back(Ms(t0, e));
+}
+
+void Report(const char* name, const Split& s, int calls, double paper_ms) {
+  const double call = Median(s.call);
+  std::printf("%-34s call %7.2f ms = q_psi %6.2f + omega %6.2f + IS %5.2f + reward %6.2f | x%d calls = %7.1f ms",
+              name, call, Median(s.posterior), Median(s.noise), Median(s.is), Median(s.reward), calls, calls * call);
+  if (paper_ms > 0) std::printf("  (reference PyTorch %.1f ms: %.1fx)", paper_ms, paper_ms / (calls * call));
+  std::printf("\n");
+}
+
+void RunBenchVild(const BenchVildArgs& args) {
+  torch::set_num_threads(args.threads);
+  std::printf("vild bench vild: %d LibTorch thread(s), medians of %d rounds\n", args.threads, args.rounds);
+  {
+    // HalfCheetah-v2 + TRPO: 17-d states, 6-d actions, K = 10 x 1000 demos, 1000-row agent batch, 5 calls.
+    const data::Dataset demos = SyntheticDemos(17, 6, 10, 1000, args.seed);
+    il::Vild v(demos, il::VildConfig{}, "trpo", 5000000, args.seed);
+    const torch::Tensor obs = torch::randn({1000, 17}), act = torch::randn({1000, 6});
+    Split early, late;
+    TimeCall(v, obs, act, 10, early);  // warm-up
+    early = Split{};
+    for (int r = 0; r < args.rounds; ++r) {  // interleaved: the machine's speed drifts
+      for (int i = 0; i < 5; ++i) TimeCall(v, obs, act, 10, early);
+      for (int i = 0; i < 5; ++i) TimeCall(v, obs, act, 1, late);
+    }
+    Report("HalfCheetah TRPO, 10 q steps/call", early, 5, 532.0);
+    Report("HalfCheetah TRPO, 1 q step/call", late, 5, 265.0);
+  }
+  {
+    // Humanoid-v2 + SAC: 376-d states, 17-d actions, 256-row replay batch, one call per env step.
+    const data::Dataset demos = SyntheticDemos(376, 17, 10, 1000, args.seed);
+    il::Vild v(demos, il::VildConfig{}, "sac", 1000000, args.seed);
+    const torch::Tensor obs = torch::randn({256, 376}), act = torch::randn({256, 17});
+    Split s;
+    TimeCall(v, obs, act, 1, s);
+    s = Split{};
+    for (int r = 0; r < args.rounds * 20; ++r) TimeCall(v, obs, act, 1, s);
+    Report("Humanoid SAC, per env step", s, 1, 0.0);
+    std::printf("  (the reference spends 43.9 ms of updates per env step, discriminator + SAC; add `vild bench rl`'s "
+                "SAC update for the total)\n");
+  }
+}
+
+}  // namespace
+
+void AddBenchVildCommand(CLI::App& bench) {
+  auto* cmd = bench.add_subcommand("vild", "VILD update timing (q_psi, omega, IS, reward) on the paper's shapes");
+  auto args = std::make_shared<BenchVildArgs>();
+  cmd->add_option("--rounds", args->rounds, "Interleaved rounds (medians reported)")->capture_default_str();
+  cmd->add_option("--threads", args->threads, "LibTorch intra-op threads")->capture_default_str();
+  cmd->add_option("--seed", args->seed, "Seed")->capture_default_str();
+  cmd->callback([args] { RunBenchVild(*args); });
+}
+
+}  // namespace vild::cli
