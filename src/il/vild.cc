@@ -21,12 +21,36 @@ torch::Tensor HeadWeights(int64_t k, int64_t da, int64_t h, at::Generator& gen) 
   return torch::empty({k, da, h}).uniform_(-bound, bound, gen).mul_(0.1);  // (K, da, H)
 }
 
-// Row-wise head: out[b] = W[k_b] h_b + bias[k_b].
+// Row-wise head: out[b] = W[k_b] h_b + bias[k_b]. With few heads one GEMM for all of them and a gather is
+// several times faster than B tiny matrix-vector products; with many (K = N demonstrators) the gather of the
+// rows' own weights is cheaper.
 torch::Tensor ApplyHeads(const torch::Tensor& w, const torch::Tensor& b, const torch::Tensor& h,
                          const torch::Tensor& k) {
-  const torch::Tensor wk = w.index_select(0, k);                        // (B, da, H)
+  const int64_t heads = w.size(0), da = w.size(1);
+  if (heads * da <= 1024) {
+    const torch::Tensor all = torch::mm(h, w.view({heads * da, -1}).t()).view({-1, heads, da});  // (B, K, da)
+    const torch::Tensor index = k.view({-1, 1, 1}).expand({k.size(0), 1, da});                     // (B, 1, da)
+    return all.gather(1, index).squeeze(1) + b.index_select(0, k);                                // (B, da)
+  }
+  const torch::Tensor wk = w.index_select(0, k);                            // (B, da, H)
   return torch::bmm(wk, h.unsqueeze(2)).squeeze(2) + b.index_select(0, k);  // (B, da)
 }
+
+// Turns off gradients for a module's parameters while in scope (gradients still flow through it to inputs).
+class FrozenParameters {
+ public:
+  explicit FrozenParameters(torch::nn::Module& m) : params_(m.parameters()) {
+    for (auto& p : params_) p.set_requires_grad(false);
+  }
+  ~FrozenParameters() {
+    for (auto& p : params_) p.set_requires_grad(true);
+  }
+  FrozenParameters(const FrozenParameters&) = delete;
+  FrozenParameters& operator=(const FrozenParameters&) = delete;
+
+ private:
+  std::vector<torch::Tensor> params_;
+};
 
 }  // namespace
 
@@ -271,9 +295,10 @@ double Vild::UpdatePosterior(const torch::Tensor& index, double entropy_coef) {
   const torch::Tensor u = demos_.actions.index_select(0, index);  // (B, da)
   const torch::Tensor k = demos_.k.index_select(0, index);        // (B)
   const torch::Tensor eps = at::randn({index.size(0), act_dim_}, gen_, torch::kFloat32);  // (B, da)
+  FrozenParameters frozen(*reward_net_);  // r_phi is a constant here (the reference computes and discards its grads)
   const torch::Tensor loss = PosteriorLoss(obs, u, k, eps, entropy_coef);
   posterior_opt_->zero_grad();
-  loss.backward();  // also writes into r_phi's gradients, which the reward step clears first
+  loss.backward();
   posterior_opt_->step();
   return loss.item<double>();
 }

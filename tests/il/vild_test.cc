@@ -364,7 +364,9 @@ TEST(VildEndToEndTest, TrpoRanksFourDemonstratorsByNoiseWithSpearman1) {
 
 TEST(VildEndToEndTest, SacRanksDemonstratorsAndLearnsThePointTaskFromMinus30ToBetterThanMinus8In5000Steps) {
   const data::Dataset demos = PointDemos({0.05, 0.3, 0.6, 1.0});
-  PointRun run = MakePointRun(demos, FastConfig(), "sac", 5000, "", 11);
+  VildConfig cfg = FastConfig();
+  cfg.batch_size = 64;  // the SAC batch of SmallAgents(): a CI-sized run
+  PointRun run = MakePointRun(demos, cfg, "sac", 5000, "", 11);
   run.vild->PretrainPosterior();
   const double before = GreedyReturn(run.trainer->agent(), 10);
   run.trainer->Run();
@@ -406,15 +408,17 @@ TEST_P(VildResumeTest, SixHundredPlusResumeEqualsTwelveHundredStraight) {
     out.push_back(rw.item<double>());
     return out;
   };
-  PointRun straight = MakePointRun(demos, VildConfig{}, algo, 1200, straight_dir, 8);
+  VildConfig cfg;
+  cfg.batch_size = 64;
+  PointRun straight = MakePointRun(demos, cfg, algo, 1200, straight_dir, 8);
   straight.vild->PretrainPosterior();
   straight.trainer->Run();
   {
-    PointRun first = MakePointRun(demos, VildConfig{}, algo, 600, split_dir, 8, /*vild_total=*/1200);
+    PointRun first = MakePointRun(demos, cfg, algo, 600, split_dir, 8, /*vild_total=*/1200);
     first.vild->PretrainPosterior();
     first.trainer->Run();
   }
-  PointRun resumed = MakePointRun(demos, VildConfig{}, algo, 1200, split_dir, 8);
+  PointRun resumed = MakePointRun(demos, cfg, algo, 1200, split_dir, 8);
   resumed.trainer->Run(/*resume=*/true);
   EXPECT_EQ(finish(resumed), finish(straight));
   EXPECT_EQ(resumed.trainer->eval_history(), straight.trainer->eval_history());
