@@ -4,14 +4,33 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <stdexcept>
 
 namespace vild::cli {
 
 namespace fs = std::filesystem;
+
+config::RlRunConfig ReadRunConfig(const std::string& run_dir) {
+  const std::string path = run_dir + "/config.yaml";
+  std::ifstream in(path);
+  if (!in) throw std::invalid_argument("--resume " + run_dir + ": no config.yaml in that run directory");
+  std::stringstream text;
+  text << in.rdbuf();
+  return config::FromYaml(text.str(), path);
+}
+
+double MeanOfLast100(const std::vector<std::pair<int64_t, double>>& evals, size_t* count) {
+  const size_t n = std::min<size_t>(100, evals.size());
+  double sum = 0.0;
+  for (size_t i = evals.size() - n; i < evals.size(); ++i) sum += evals[i].second;
+  if (count != nullptr) *count = n;
+  return n ? sum / static_cast<double>(n) : NAN;
+}
 
 double Median(std::vector<double> v) {
   std::sort(v.begin(), v.end());

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "vild/config/rl_config.h"
 #include "vild/rl/trainer.h"
 
 namespace vild::cli {
@@ -13,6 +14,10 @@ std::string FormatDuration(double seconds);  // h:mm:ss
 double Median(std::vector<double> v);
 // A progress bar on a terminal; plain lines (one per logged row) otherwise.
 std::function<void(const rl::ProgressInfo&)> MakeReporter();
+// The resolved configuration a run wrote into its directory (for --resume); names the file when missing.
+config::RlRunConfig ReadRunConfig(const std::string& run_dir);
+// Mean of the last (up to) 100 evaluation returns, the paper's score; `count` gets how many were used.
+double MeanOfLast100(const std::vector<std::pair<int64_t, double>>& evals, size_t* count);
 // Writes `text` to `path` through a temporary file and a rename.
 void WriteTextAtomically(const std::string& path, const std::string& text);
 

@@ -45,12 +45,7 @@ void RunRl(const RlArgs& args) {
   const bool resume = !args.resume.empty();
   if (resume) {
     out = args.resume;
-    const std::string path = out + "/config.yaml";
-    std::ifstream in(path);
-    if (!in) throw std::invalid_argument("--resume " + out + ": no config.yaml in that run directory");
-    std::stringstream text;
-    text << in.rdbuf();
-    cfg = config::FromYaml(text.str(), path);
+    cfg = ReadRunConfig(out);
   } else {
     if (args.env.empty()) throw std::invalid_argument("--env is required");
     if (args.out.empty()) throw std::invalid_argument("--out is required");
@@ -74,11 +69,10 @@ void RunRl(const RlArgs& args) {
               resume ? " (resumed)" : "");
   trainer.Run(resume);
   const auto& evals = trainer.eval_history();
-  double last100 = 0.0;
-  const size_t n = std::min<size_t>(100, evals.size());
-  for (size_t i = evals.size() - n; i < evals.size(); ++i) last100 += evals[i].second;
+  size_t n = 0;
+  const double last100 = MeanOfLast100(evals, &n);
   std::printf("final eval return %.2f, best %.2f, mean of the last %zu evaluations %.2f\n",
-              evals.empty() ? NAN : evals.back().second, trainer.best_eval_return(), n, n ? last100 / n : NAN);
+              evals.empty() ? NAN : evals.back().second, trainer.best_eval_return(), n, last100);
   std::printf("wrote %s/{config.yaml, progress.csv, monitor.csv, checkpoint.pt, policy.pt, best_model.pt}\n",
               out.c_str());
 }

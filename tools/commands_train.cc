@@ -55,12 +55,7 @@ void RunTrain(const TrainArgs& args) {
   const bool resume = !args.resume.empty();
   if (resume) {
     out = args.resume;
-    const std::string path = out + "/config.yaml";
-    std::ifstream in(path);
-    if (!in) throw std::invalid_argument("--resume " + out + ": no config.yaml in that run directory");
-    std::stringstream text;
-    text << in.rdbuf();
-    cfg = config::FromYaml(text.str(), path);
+    cfg = ReadRunConfig(out);
   } else {
     if (args.env.empty()) throw std::invalid_argument("--env is required");
     if (args.out.empty()) throw std::invalid_argument("--out is required");
@@ -119,10 +114,8 @@ void RunTrain(const TrainArgs& args) {
   std::printf("\nEstimated demonstrator quality (smaller c_k = better):\n%s",
               il::FormatQualityTable(report, demos).c_str());
   const auto& evals = trainer.eval_history();
-  const size_t n = std::min<size_t>(100, evals.size());
-  double last100 = 0.0;
-  for (size_t i = evals.size() - n; i < evals.size(); ++i) last100 += evals[i].second;
-  last100 = n ? last100 / static_cast<double>(n) : NAN;
+  size_t n = 0;
+  const double last100 = MeanOfLast100(evals, &n);
   double best_demo = -INFINITY, mean_demo = 0.0;
   int known = 0;
   for (const auto& d : demos.demonstrators) {

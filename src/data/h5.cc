@@ -1,6 +1,8 @@
 #include "h5.h"
 
 #include <algorithm>
+#include <cerrno>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <limits>
@@ -121,8 +123,18 @@ File File::Open(const std::string& path) {
 
 File File::Create(const std::string& path) {
   SilenceHdf5Errors();
+  // Built in memory (core driver, no backing store) and written out by Close: a full disk or a file-size limit
+  // then fails our own write, never HDF5's, whose half-closed files crash the library's exit handler.
+  if (std::FILE* probe = std::fopen(path.c_str(), "wb")) {  // fail early when the file cannot be created
+    std::fclose(probe);
+  } else {
+    throw DatasetError(path + ": cannot create HDF5 file: " + std::strerror(errno));
+  }
   Handle fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
-  if (fapl.valid()) H5Pset_fclose_degree(fapl.get(), H5F_CLOSE_STRONG);
+  if (fapl.valid()) {
+    H5Pset_fclose_degree(fapl.get(), H5F_CLOSE_STRONG);
+    H5Pset_fapl_core(fapl.get(), 1 << 20, /*backing_store=*/0);
+  }
   Handle file(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.valid() ? fapl.get() : H5P_DEFAULT),
               H5Fclose);
   if (!file.valid()) {
@@ -134,12 +146,37 @@ File File::Create(const std::string& path) {
 
 void File::Close() {
   if (!file_.valid()) return;
-  H5Fflush(file_.get(), H5F_SCOPE_LOCAL);  // a failure here shows again in the close below
+  unsigned intent = 0;
+  const bool writable = H5Fget_intent(file_.get(), &intent) >= 0 && (intent & H5F_ACC_RDWR) != 0;
+  std::vector<char> image;
+  if (writable) {  // a created file lives in memory until here
+    H5Fflush(file_.get(), H5F_SCOPE_LOCAL);
+    const ssize_t size = H5Fget_file_image(file_.get(), nullptr, 0);
+    if (size > 0) {
+      image.resize(static_cast<size_t>(size));
+      if (H5Fget_file_image(file_.get(), image.data(), image.size()) != size) image.clear();
+    }
+    if (image.empty()) {
+      const std::string reason = TakeHdf5Error();
+      file_.Close();
+      throw DatasetError(path_ + ": cannot finish writing the file" + (reason.empty() ? "" : ": " + reason));
+    }
+  }
   if (!file_.Close()) {
     const std::string reason = TakeHdf5Error();
     throw DatasetError(path_ + ": cannot finish writing the file" + (reason.empty() ? "" : ": " + reason));
   }
   H5Eclear2(H5E_DEFAULT);
+  if (writable) {
+    std::FILE* out = std::fopen(path_.c_str(), "wb");
+    if (out == nullptr) throw DatasetError(path_ + ": cannot create the file: " + std::strerror(errno));
+    const size_t written = std::fwrite(image.data(), 1, image.size(), out);
+    const int err = errno;
+    const bool closed = std::fclose(out) == 0;
+    if (written != image.size() || !closed) {
+      throw DatasetError(path_ + ": cannot finish writing the file: " + std::strerror(written != image.size() ? err : errno));
+    }
+  }
 }
 
 void File::Fail(const std::string& object, const std::string& what) const {

@@ -36,21 +36,6 @@ torch::Tensor ApplyHeads(const torch::Tensor& w, const torch::Tensor& b, const t
   return torch::bmm(wk, h.unsqueeze(2)).squeeze(2) + b.index_select(0, k);  // (B, da)
 }
 
-// Turns off gradients for a module's parameters while in scope (gradients still flow through it to inputs).
-class FrozenParameters {
- public:
-  explicit FrozenParameters(torch::nn::Module& m) : params_(m.parameters()) {
-    for (auto& p : params_) p.set_requires_grad(false);
-  }
-  ~FrozenParameters() {
-    for (auto& p : params_) p.set_requires_grad(true);
-  }
-  FrozenParameters(const FrozenParameters&) = delete;
-  FrozenParameters& operator=(const FrozenParameters&) = delete;
-
- private:
-  std::vector<torch::Tensor> params_;
-};
 
 }  // namespace
 
@@ -295,7 +280,7 @@ double Vild::UpdatePosterior(const torch::Tensor& index, double entropy_coef) {
   const torch::Tensor u = demos_.actions.index_select(0, index);  // (B, da)
   const torch::Tensor k = demos_.k.index_select(0, index);        // (B)
   const torch::Tensor eps = at::randn({index.size(0), act_dim_}, gen_, torch::kFloat32);  // (B, da)
-  FrozenParameters frozen(*reward_net_);  // r_phi is a constant here (the reference computes and discards its grads)
+  nn::FrozenParameters frozen(*reward_net_);  // r_phi is a constant here (the reference computes and discards its grads)
   const torch::Tensor loss = PosteriorLoss(obs, u, k, eps, entropy_coef);
   posterior_opt_->zero_grad();
   loss.backward();

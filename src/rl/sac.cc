@@ -18,21 +18,6 @@ void FreezeParameters(torch::nn::Module& module) {
   for (auto& p : module.parameters()) p.set_requires_grad(false);
 }
 
-// Turns off the critic's parameter gradients for the actor step, and back on when it leaves scope.
-class CriticGradOff {
- public:
-  explicit CriticGradOff(torch::nn::Module& critic) : params_(critic.parameters()) {
-    for (auto& p : params_) p.set_requires_grad(false);
-  }
-  ~CriticGradOff() {
-    for (auto& p : params_) p.set_requires_grad(true);
-  }
-  CriticGradOff(const CriticGradOff&) = delete;
-  CriticGradOff& operator=(const CriticGradOff&) = delete;
-
- private:
-  std::vector<torch::Tensor> params_;
-};
 
 void WriteModule(torch::serialize::OutputArchive& archive, const std::string& key,
                  const torch::nn::Module& m) {
@@ -215,7 +200,7 @@ SacMetrics Sac::Update(const ReplayBatch& batch) {
   const torch::Tensor obs = Pair(batch.obs);  // (2B, obs_dim)
   torch::Tensor actor_loss, log_pi;           // (), (2B)
   {
-    const CriticGradOff critic_off(*critic_);  // the actor's gradient flows through Q1 into the action only
+    const nn::FrozenParameters critic_off(*critic_);  // the actor's gradient flows through Q1 into the action only
     const nn::SquashedSample pi = policy_->SampleWithNoise(obs, Noise(b));        // action (2B, act_dim)
     const torch::Tensor q1_pi = critic_->forward(obs, pi.action).q1;              // (2B)
     const torch::Tensor l2 = pi.mean.pow(2).mean() + pi.log_std.pow(2).mean();    // (), mu is the tanh mean

@@ -46,4 +46,21 @@ void InitLinears(torch::nn::Module& module, at::Generator& gen);
 // Scales a freshly initialised Linear layer's weight by `scale` and zeroes its bias.
 void ScaleOutputLayer(torch::nn::Linear& layer, double scale);
 
+// Turns off gradients for a module's parameters while in scope; gradients still flow through it to its
+// inputs (SAC's actor step through the critic, VILD's q_psi step through r_phi).
+class FrozenParameters {
+ public:
+  explicit FrozenParameters(torch::nn::Module& m) : params_(m.parameters()) {
+    for (auto& p : params_) p.set_requires_grad(false);
+  }
+  ~FrozenParameters() {
+    for (auto& p : params_) p.set_requires_grad(true);
+  }
+  FrozenParameters(const FrozenParameters&) = delete;
+  FrozenParameters& operator=(const FrozenParameters&) = delete;
+
+ private:
+  std::vector<torch::Tensor> params_;
+};
+
 }  // namespace vild::nn
