@@ -72,7 +72,8 @@ void RunTrain(const TrainArgs& args) {
   cfg.trainer.out_dir = out;
 
   // The demonstrations must belong to this env (dims checked against its spec).
-  const data::Dataset demos = data::LoadDataset(cfg.demos);
+  data::Dataset demos = data::LoadDataset(cfg.demos);
+  if (cfg.vild.split_by_episode) demos = data::SplitByEpisode(demos);  // K = N
   EnvOptions options;
   options.inertia = ParseInertiaMode(cfg.inertia);
   auto env = MakeEnv(cfg.env, options);

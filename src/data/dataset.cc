@@ -281,4 +281,27 @@ void SortByDemonstrator(Dataset& d) {
   }
 }
 
+Dataset SplitByEpisode(const Dataset& dataset) {
+  dataset.Validate(dataset.meta.source.empty() ? "SplitByEpisode" : dataset.meta.source);
+  Dataset d = dataset;
+  d.demonstrators.clear();
+  std::vector<double> returns;
+  for (int64_t i = 0; i < d.size(); ++i) {
+    const auto u = static_cast<size_t>(i);
+    const int32_t e = d.episode[u];
+    if (static_cast<size_t>(e) == d.demonstrators.size()) {  // first row of episode e
+      DemonstratorInfo info = dataset.demonstrators[static_cast<size_t>(dataset.demonstrator[u])];
+      info.name += "/ep" + std::to_string(e);
+      d.demonstrators.push_back(info);
+      returns.push_back(0.0);
+    }
+    if (d.has_rewards()) returns[static_cast<size_t>(e)] += d.rewards[u];
+    d.demonstrator[u] = e;
+  }
+  if (d.has_rewards()) {
+    for (size_t k = 0; k < d.demonstrators.size(); ++k) d.demonstrators[k].true_mean_return = returns[k];
+  }
+  return d;
+}
+
 }  // namespace vild::data

@@ -180,6 +180,10 @@ void VildHooks::OnEvaluate(int64_t steps, const rl::EvalResult&) {
   if (report_cb_) report_cb_(report_);
 }
 
+void VildHooks::OnResume(int64_t steps) {
+  if (!out_dir_.empty()) rl::TruncateCsvAfter(out_dir_ + "/demonstrator_quality.csv", steps, 1);
+}
+
 void VildHooks::Save(torch::serialize::OutputArchive& archive) const {
   torch::serialize::OutputArchive v;
   vild_.Save(v);

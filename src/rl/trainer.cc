@@ -33,8 +33,15 @@ std::string FormatValue(double v) {
   return s.str();
 }
 
-// Keeps the lines of a CSV file whose first column (total steps) is <= steps, and the header lines.
-void TruncateCsv(const std::string& path, int64_t steps, int header_lines) {
+void AppendLine(const std::string& path, const std::string& line) {
+  std::ofstream out(path, std::ios::app);
+  if (!out) throw std::runtime_error("cannot write " + path);
+  out << line << "\n";
+}
+
+}  // namespace
+
+void TruncateCsvAfter(const std::string& path, int64_t steps, int header_lines) {
   std::ifstream in(path);
   if (!in) return;
   std::vector<std::string> kept;
@@ -51,14 +58,6 @@ void TruncateCsv(const std::string& path, int64_t steps, int header_lines) {
   std::ofstream out(path, std::ios::trunc);
   for (const std::string& l : kept) out << l << "\n";
 }
-
-void AppendLine(const std::string& path, const std::string& line) {
-  std::ofstream out(path, std::ios::app);
-  if (!out) throw std::runtime_error("cannot write " + path);
-  out << line << "\n";
-}
-
-}  // namespace
 
 void TrainerConfig::Validate() const {
   if (total_steps < 1) throw std::invalid_argument("steps must be >= 1, got " + std::to_string(total_steps));
@@ -131,8 +130,9 @@ void Trainer::Run(bool resume) {
   if (resume) {
     if (dir.empty()) throw std::invalid_argument("resume needs a run directory");
     LoadCheckpoint(dir + "/checkpoint.pt");
-    TruncateCsv(dir + "/progress.csv", steps_, 1);  // rows written after the checkpoint are redone
-    TruncateCsv(dir + "/monitor.csv", steps_, 2);
+    TruncateCsvAfter(dir + "/progress.csv", steps_, 1);  // rows written after the checkpoint are redone
+    TruncateCsvAfter(dir + "/monitor.csv", steps_, 2);
+    if (hooks_ != nullptr) hooks_->OnResume(steps_);
   } else if (!dir.empty()) {
     std::string header;
     for (size_t i = 0; i < csv_keys_.size(); ++i) header += (i ? "," : "") + csv_keys_[i];

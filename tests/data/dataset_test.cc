@@ -210,3 +210,24 @@ TEST(DatasetSort, RejectsInconsistentSizes) {
 
 }  // namespace
 }  // namespace vild::data
+
+namespace vild::data {
+namespace {
+
+TEST(DatasetSplit, OneDemonstratorPerEpisodeKeepsNamesNoiseAndOwnReturns) {
+  const Dataset d = testing_util::MakeDataset();  // K = 2 demonstrators x 2 episodes
+  const Dataset s = SplitByEpisode(d);
+  ASSERT_EQ(s.num_demonstrators(), 4);
+  EXPECT_NO_THROW(s.Validate("split"));
+  EXPECT_EQ(s.demonstrators[2].name, d.demonstrators[1].name + "/ep2");
+  EXPECT_EQ(s.demonstrators[3].noise_level, d.demonstrators[1].noise_level);
+  const auto stats = s.ComputeStats();
+  for (size_t k = 0; k < 4; ++k) {
+    EXPECT_EQ(stats[k].episodes, 1);
+    ASSERT_TRUE(s.demonstrators[k].true_mean_return.has_value());
+    EXPECT_NEAR(*s.demonstrators[k].true_mean_return, stats[k].mean_return, 1e-9);
+  }
+}
+
+}  // namespace
+}  // namespace vild::data

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <set>
 
@@ -423,6 +424,14 @@ TEST_P(VildResumeTest, SixHundredPlusResumeEqualsTwelveHundredStraight) {
   EXPECT_EQ(finish(resumed), finish(straight));
   EXPECT_EQ(resumed.trainer->eval_history(), straight.trainer->eval_history());
   EXPECT_TRUE(fs::exists(split_dir + "/demonstrator_quality.json"));
+  auto lines = [](const std::string& path) {
+    std::ifstream in(path);
+    std::vector<std::string> out;
+    for (std::string l; std::getline(in, l);) out.push_back(l);
+    return out;
+  };
+  // The ranking log: rows after the checkpoint are dropped on resume, so both runs log the same rows.
+  EXPECT_EQ(lines(split_dir + "/demonstrator_quality.csv"), lines(straight_dir + "/demonstrator_quality.csv"));
   fs::remove_all(straight_dir);
   fs::remove_all(split_dir);
 }

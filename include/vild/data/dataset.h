@@ -89,6 +89,11 @@ struct Dataset {
 // 0, 1, ... in that order. Used by the importers, whose sources may interleave demonstrators.
 void SortByDemonstrator(Dataset& dataset);
 
+// One demonstrator per episode (the paper's K = N when demonstrators are unknown, §1.7; the reference's
+// --demo_split_k). Each keeps its original demonstrator's name (suffixed "/ep<e>") and noise metadata, and
+// its own episode return as true_mean_return when rewards are known. Requires a valid dataset.
+Dataset SplitByEpisode(const Dataset& dataset);
+
 // Native format (HDF5, see docs/datasets.md). Save writes `<path>.tmp` and renames it into place.
 void SaveDataset(const Dataset& dataset, const std::string& path);
 // Loads and validates; every error names the file, the dataset and the index.

@@ -45,6 +45,7 @@ struct VildConfig {
   double psi_coef = 1.0;         // divisor of the reward-minus-entropy term in the q_psi loss
   double psi_l2 = 1e-3;          // q_psi's L2 on its mean and log-std
   std::string posterior_std = "auto";  // parameter (on-policy) | heads (SAC) | auto: from the RL algorithm
+  bool split_by_episode = false;       // K = N: one demonstrator per episode (demonstrators unknown, §1.7)
   void Validate() const;               // throws std::invalid_argument naming the field and value
 };
 

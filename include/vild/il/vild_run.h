@@ -41,6 +41,7 @@ class VildHooks final : public rl::TrainerHooks {
   void OnEvaluate(int64_t steps, const rl::EvalResult& result) override;
   void Save(torch::serialize::OutputArchive& archive) const override;
   void Load(torch::serialize::InputArchive& archive) override;
+  void OnResume(int64_t steps) override;
 
   void set_report_callback(std::function<void(const QualityReport&)> cb) { report_cb_ = std::move(cb); }
   const QualityReport& last_report() const { return report_; }

@@ -43,7 +43,12 @@ class TrainerHooks {
   virtual void OnEvaluate(int64_t steps, const EvalResult& result) { (void)steps, (void)result; }
   virtual void Save(torch::serialize::OutputArchive& archive) const { (void)archive; }
   virtual void Load(torch::serialize::InputArchive& archive) { (void)archive; }
+  // After a resume has loaded the checkpoint taken at `steps`: drop what was logged after it.
+  virtual void OnResume(int64_t steps) { (void)steps; }
 };
+
+// Keeps the header lines of a CSV file and the rows whose first column (total steps) is <= steps.
+void TruncateCsvAfter(const std::string& path, int64_t steps, int header_lines);
 
 class Trainer {
  public:
