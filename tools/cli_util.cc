@@ -67,14 +67,5 @@ std::function<void(const rl::ProgressInfo&)> MakeReporter() {
   };
 }
 
-void WriteTextAtomically(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp);
-    if (!out) throw std::runtime_error("cannot write " + tmp);
-    out << text;
-  }
-  fs::rename(tmp, path);
-}
 
 }  // namespace vild::cli

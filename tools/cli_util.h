@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "vild/config/rl_config.h"
+#include "vild/core/files.h"
 #include "vild/rl/trainer.h"
 
 namespace vild::cli {
@@ -18,7 +19,6 @@ std::function<void(const rl::ProgressInfo&)> MakeReporter();
 config::RlRunConfig ReadRunConfig(const std::string& run_dir);
 // Mean of the last (up to) 100 evaluation returns, the paper's score; `count` gets how many were used.
 double MeanOfLast100(const std::vector<std::pair<int64_t, double>>& evals, size_t* count);
-// Writes `text` to `path` through a temporary file and a rename.
-void WriteTextAtomically(const std::string& path, const std::string& text);
+using vild::WriteTextAtomically;  // vild/core/files.h
 
 }  // namespace vild::cli

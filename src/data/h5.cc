@@ -373,15 +373,24 @@ bool File::HasAttribute(const std::string& object, const std::string& attr) cons
   return r > 0;
 }
 
+Handle File::OpenScalarAttribute(const std::string& object, const std::string& attr, H5T_class_t type_class,
+                                 const char* kind, Handle* type, std::string* where) const {
+  *where = "attribute '" + attr + "'" + (ParentOf(object) == "/" ? "" : " of " + object);
+  Handle a(H5Aopen_by_name(file_.get(), ParentOf(object).c_str(), attr.c_str(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+  if (!a.valid()) Fail(*where, "cannot open");
+  *type = Handle(H5Aget_type(a.get()), H5Tclose);
+  Handle space(H5Aget_space(a.get()), H5Sclose);
+  const std::string article = kind[0] == 'i' ? "an " : "a ";
+  if (H5Tget_class(type->get()) != type_class) Fail(*where, "is not " + article + kind);
+  if (H5Sget_simple_extent_npoints(space.get()) != 1) Fail(*where, std::string("is not a single ") + kind);
+  return a;
+}
+
 std::optional<std::string> File::ReadStringAttribute(const std::string& object, const std::string& attr) const {
   if (!HasAttribute(object, attr)) return std::nullopt;
-  const std::string where = "attribute '" + attr + "'" + (ParentOf(object) == "/" ? "" : " of " + object);
-  Handle a(H5Aopen_by_name(file_.get(), ParentOf(object).c_str(), attr.c_str(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
-  if (!a.valid()) Fail(where, "cannot open");
-  Handle type(H5Aget_type(a.get()), H5Tclose);
-  Handle space(H5Aget_space(a.get()), H5Sclose);
-  if (H5Tget_class(type.get()) != H5T_STRING) Fail(where, "is not a string");
-  if (H5Sget_simple_extent_npoints(space.get()) != 1) Fail(where, "is not a single string");
+  Handle type;
+  std::string where;
+  const Handle a = OpenScalarAttribute(object, attr, H5T_STRING, "string", &type, &where);
   if (H5Tis_variable_str(type.get()) > 0) {
     Handle mem(H5Tcopy(H5T_C_S1), H5Tclose);
     H5Tset_size(mem.get(), H5T_VARIABLE);
@@ -402,13 +411,9 @@ std::optional<std::string> File::ReadStringAttribute(const std::string& object, 
 
 std::optional<int64_t> File::ReadIntAttribute(const std::string& object, const std::string& attr) const {
   if (!HasAttribute(object, attr)) return std::nullopt;
-  const std::string where = "attribute '" + attr + "'" + (ParentOf(object) == "/" ? "" : " of " + object);
-  Handle a(H5Aopen_by_name(file_.get(), ParentOf(object).c_str(), attr.c_str(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
-  if (!a.valid()) Fail(where, "cannot open");
-  Handle type(H5Aget_type(a.get()), H5Tclose);
-  Handle space(H5Aget_space(a.get()), H5Sclose);
-  if (H5Tget_class(type.get()) != H5T_INTEGER) Fail(where, "is not an integer");
-  if (H5Sget_simple_extent_npoints(space.get()) != 1) Fail(where, "is not a single integer");
+  Handle type;
+  std::string where;
+  const Handle a = OpenScalarAttribute(object, attr, H5T_INTEGER, "integer", &type, &where);
   int64_t v = 0;
   if (H5Aread(a.get(), H5T_NATIVE_INT64, &v) < 0) Fail(where, "cannot read");
   return v;

@@ -98,6 +98,10 @@ class File {
   void Write(const std::string& dataset, hid_t mem_type, hid_t file_type, const void* data, size_t count,
              const std::vector<hsize_t>& dims);
   [[noreturn]] void Fail(const std::string& object, const std::string& what) const;
+  // Opens a single-valued attribute of the given type class (`kind` names it in errors, e.g. "string");
+  // `type` receives its file type, `where` the name errors use.
+  Handle OpenScalarAttribute(const std::string& object, const std::string& attr, H5T_class_t type_class,
+                             const char* kind, Handle* type, std::string* where) const;
 
   std::string path_;
   Handle file_;

@@ -11,6 +11,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "vild/core/files.h"
+
 namespace vild::il {
 
 namespace {
@@ -30,15 +32,6 @@ std::vector<double> AverageRanks(const std::vector<double>& v) {
   return rank;
 }
 
-void WriteAtomically(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::trunc);
-    if (!out) throw std::runtime_error("cannot write " + tmp);
-    out << text;
-  }
-  std::filesystem::rename(tmp, path);
-}
 
 }  // namespace
 
@@ -167,7 +160,7 @@ rl::Metrics VildHooks::AfterIterate() {
 void VildHooks::OnEvaluate(int64_t steps, const rl::EvalResult&) {
   report_ = MakeQualityReport(vild_, demos_, steps);
   if (!out_dir_.empty()) {
-    WriteAtomically(out_dir_ + "/demonstrator_quality.json", QualityJson(report_, demos_));
+    WriteTextAtomically(out_dir_ + "/demonstrator_quality.json", QualityJson(report_, demos_));
     const std::string csv = out_dir_ + "/demonstrator_quality.csv";
     const bool fresh = !std::filesystem::exists(csv);
     std::ofstream out(csv, std::ios::app);

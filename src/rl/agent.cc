@@ -13,6 +13,12 @@ namespace vild::rl {
 
 namespace {
 
+// A (1, act_dim) action row into `out` as doubles, in the policy's own [-1, 1] units.
+void CopyRow(const torch::Tensor& a, int act_dim, double* out) {
+  const torch::Tensor c = a.contiguous();
+  for (int i = 0; i < act_dim; ++i) out[i] = c.data_ptr<float>()[i];
+}
+
 void ScaleToEnv(const EnvSpec& spec, const float* unit, double* env_action) {
   for (int i = 0; i < spec.act_dim(); ++i) env_action[i] = unit[i] * std::abs(spec.action_space.high[i]);
 }
@@ -229,8 +235,7 @@ class GaussianRunner final : public PolicyRunner {
   }
   void Act(const double* obs, bool deterministic, at::Generator& gen, double* unit_action) override {
     torch::NoGradGuard no_grad;
-    const torch::Tensor a = policy_->Act(ObsRow(obs, spec_.obs_dim()), deterministic, gen).contiguous();  // (1, da)
-    for (int i = 0; i < spec_.act_dim(); ++i) unit_action[i] = a.data_ptr<float>()[i];
+    CopyRow(policy_->Act(ObsRow(obs, spec_.obs_dim()), deterministic, gen), spec_.act_dim(), unit_action);
   }
 
  private:
@@ -249,8 +254,7 @@ class SquashedRunner final : public PolicyRunner {
   void Act(const double* obs, bool deterministic, at::Generator& gen, double* unit_action) override {
     torch::NoGradGuard no_grad;
     const torch::Tensor o = ObsRow(obs, spec_.obs_dim());
-    const torch::Tensor a = (deterministic ? policy_->Greedy(o) : policy_->Sample(o, gen).action).contiguous();
-    for (int i = 0; i < spec_.act_dim(); ++i) unit_action[i] = a.data_ptr<float>()[i];
+    CopyRow(deterministic ? policy_->Greedy(o) : policy_->Sample(o, gen).action, spec_.act_dim(), unit_action);
   }
 
  private:
