@@ -9,33 +9,11 @@ Usage: /usr/bin/python3 bench/trpo_update.py [--updates 10] [--threads 1]
 """
 import argparse
 import math
-import time
 
 import torch
 import torch.nn as nn
 
-
-def mlp(i, o, act):
-    net = nn.Sequential(nn.Linear(i, 100), act(), nn.Linear(100, 100), act(), nn.Linear(100, o))
-    with torch.no_grad():
-        net[-1].weight.mul_(0.1)
-        net[-1].bias.zero_()
-    return net
-
-
-class Policy(nn.Module):
-    def __init__(self, obs_dim, act_dim):
-        super().__init__()
-        self.log_std = nn.Parameter(torch.zeros(1, act_dim))
-        self.mean = mlp(obs_dim, act_dim, nn.Tanh)
-
-    def forward(self, obs):
-        mean = torch.tanh(self.mean(obs))
-        return mean, self.log_std.clamp(-20, 2).expand_as(mean)
-
-
-def log_prob(mean, log_std, a):
-    return (-0.5 * ((a - mean) * torch.exp(-log_std)) ** 2 - log_std - 0.5 * math.log(2 * math.pi)).sum(-1)
+from nets import GaussianPolicy, log_prob, median_ms, mlp
 
 
 def kl(m0, s0, m1, s1):
@@ -115,23 +93,19 @@ def main():
     torch.set_num_threads(args.threads)
     torch.manual_seed(0)
     obs_dim, act_dim, n = 17, 6, 1000
-    policy, value = Policy(obs_dim, act_dim), mlp(obs_dim, 1, nn.Tanh)
+    policy, value = GaussianPolicy(obs_dim, act_dim), mlp(obs_dim, 1, nn.Tanh)
     value_opt = torch.optim.Adam(value.parameters(), lr=3e-4)
-    times = []
-    for i in range(args.updates + 1):
+    def make_data():
         obs = torch.randn(n, obs_dim)
         with torch.no_grad():
             m, s = policy(obs)
             act = m + torch.exp(s) * torch.randn_like(m)
-        adv = torch.randn(n)
-        returns = torch.randn(n)
-        t0 = time.perf_counter()
-        update(policy, value, value_opt, obs, act, adv, returns)
-        if i > 0:  # the first is a warm-up
-            times.append(1e3 * (time.perf_counter() - t0))
-    times.sort()
+        return obs, act, torch.randn(n), torch.randn(n)
+
+    data = [make_data() for _ in range(args.updates + 1)]  # drawn outside the timing
+    ms = median_ms(lambda i: update(policy, value, value_opt, *data[i]), args.updates)
     print(f"python pytorch {torch.__version__} TRPO update (batch {n}, {args.threads} thread): "
-          f"median {times[len(times) // 2]:.2f} ms over {args.updates} updates")
+          f"median {ms:.2f} ms over {args.updates} updates")
 
 
 if __name__ == "__main__":

@@ -205,6 +205,10 @@ struct BenchRlArgs {
   uint64_t seed = 0;
 };
 
+// PPO's update runs a data-dependent number of epochs (KL early stop); TRPO has none.
+int EpochsOf(const rl::PpoMetrics& m) { return m.epochs; }
+int EpochsOf(const rl::TrpoMetrics&) { return 0; }
+
 // Milliseconds per on-policy iteration, split into physics (Env::Step), policy inference (the rest of the
 // collection) and the update; the same for TRPO and PPO on HalfCheetah-v2.
 template <typename Algo, typename Config>
@@ -212,15 +216,16 @@ void BenchOnPolicy(const char* name, const Config& config, const BenchRlArgs& ar
   auto env = MakeEnv("HalfCheetah-v2");
   Algo algo(env->spec(), config, args.seed);
   rl::OnPolicyCollector collector(*env, args.seed);
-  std::vector<double> physics, inference, update, steps;
+  std::vector<double> physics, inference, update, steps, per_epoch;
   for (int it = 0; it <= args.iterations; ++it) {
     const double env_before = collector.env_seconds();
     const auto t0 = Clock::now();
     const rl::OnPolicyBatch batch = collector.Collect(*algo.policy(), config.min_batch_steps, algo.generator());
     const auto t1 = Clock::now();
-    algo.Update(batch);
+    const int epochs = EpochsOf(algo.Update(batch));
     const auto t2 = Clock::now();
     if (it == 0) continue;  // warm-up
+    if (epochs > 0) per_epoch.push_back(1e3 * Seconds(t1, t2) / epochs);
     const double env_s = collector.env_seconds() - env_before;
     physics.push_back(1e3 * env_s);
     inference.push_back(1e3 * (Seconds(t0, t1) - env_s));
@@ -232,6 +237,9 @@ void BenchOnPolicy(const char* name, const Config& config, const BenchRlArgs& ar
               "=> %6.1f ms/iteration, %6.0f env steps/s, 5M steps in %.1f min\n",
               name, Median(steps), Median(physics), Median(inference), Median(update), total,
               1e3 * Median(steps) / total, 5e6 / (1e3 * Median(steps) / total) / 60.0);
+  if (!per_epoch.empty()) {  // compare with bench/ppo_update.py, which times whole epochs
+    std::printf("%-5s update per epoch (incl. its share of GAE): %.3f ms\n", name, Median(per_epoch));
+  }
 }
 
 void BenchSac(const BenchRlArgs& args) {

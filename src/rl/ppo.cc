@@ -53,33 +53,42 @@ PpoMetrics Ppo::Update(const OnPolicyBatch& batch) {
   }
 
   // --- Full-batch epochs: one policy step and one value step each, KL early stop ---
+  // Each epoch's forward pass also gives the KL of the previous epoch's step (the parameters have not moved
+  // since), so the stop test costs no extra pass; the metrics are read once, from the last epoch kept.
+  torch::Tensor policy_loss, value_loss, entropy, ratio;  // of the last epoch run: (), (), (), (T)
+  bool stopped = false;
   for (int epoch = 0; epoch < config_.max_epochs; ++epoch) {
     const nn::DiagGaussian dist = policy_->forward(obs);
-    const torch::Tensor log_prob = dist.LogProb(act);             // (T)
-    const torch::Tensor ratio = torch::exp(log_prob - old_log_prob);  // (T)
+    const torch::Tensor log_prob = dist.LogProb(act);  // (T)
+    if (epoch > 0) {
+      m.approx_kl = (old_log_prob - log_prob.detach()).mean().item<double>();
+      if (m.approx_kl > 1.5 * config_.target_kl) {  // the previous epoch's step is kept
+        stopped = true;
+        break;
+      }
+    }
+    ratio = torch::exp(log_prob - old_log_prob);  // (T)
     const torch::Tensor clipped = torch::clamp(ratio, 1.0 - config_.clip, 1.0 + config_.clip);
-    const torch::Tensor entropy = dist.Entropy().mean();
-    const torch::Tensor policy_loss = -torch::min(ratio * adv, clipped * adv).mean() - config_.entropy_coef * entropy;
+    entropy = dist.Entropy().mean();
+    policy_loss = -torch::min(ratio * adv, clipped * adv).mean() - config_.entropy_coef * entropy;
     policy_opt_->zero_grad();
     policy_loss.backward();
     policy_opt_->step();
 
-    const torch::Tensor value_loss = (value_->forward(obs) - returns).pow(2).mean();
+    value_loss = (value_->forward(obs) - returns).pow(2).mean();
     value_opt_->zero_grad();
     value_loss.backward();
     value_opt_->step();
-
     m.epochs = epoch + 1;
-    m.policy_loss = policy_loss.item<double>();
-    m.value_loss = value_loss.item<double>();
-    m.entropy = entropy.item<double>();
-    m.clip_fraction = ((ratio - 1.0).abs() > config_.clip).to(torch::kFloat32).mean().item<double>();
-    {
-      torch::NoGradGuard no_grad;
-      m.approx_kl = (old_log_prob - policy_->forward(obs).LogProb(act)).mean().item<double>();
-    }
-    if (m.approx_kl > 1.5 * config_.target_kl) break;  // this epoch's step is kept
   }
+  if (!stopped) {  // ran every epoch: the KL of the last step still needs a pass
+    torch::NoGradGuard no_grad;
+    m.approx_kl = (old_log_prob - policy_->forward(obs).LogProb(act)).mean().item<double>();
+  }
+  m.policy_loss = policy_loss.item<double>();
+  m.value_loss = value_loss.item<double>();
+  m.entropy = entropy.item<double>();
+  m.clip_fraction = ((ratio.detach() - 1.0).abs() > config_.clip).to(torch::kFloat32).mean().item<double>();
   {
     torch::NoGradGuard no_grad;
     m.std_mean = torch::exp(policy_->forward(obs.slice(0, 0, 1)).log_std).mean().item<double>();
