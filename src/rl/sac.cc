@@ -19,33 +19,6 @@ void FreezeParameters(torch::nn::Module& module) {
 }
 
 
-void WriteModule(torch::serialize::OutputArchive& archive, const std::string& key,
-                 const torch::nn::Module& m) {
-  torch::serialize::OutputArchive sub;
-  m.save(sub);
-  archive.write(key, sub);
-}
-
-void ReadModule(torch::serialize::InputArchive& archive, const std::string& key, torch::nn::Module& m) {
-  torch::serialize::InputArchive sub;
-  archive.read(key, sub);
-  m.load(sub);
-}
-
-void WriteOptimizer(torch::serialize::OutputArchive& archive, const std::string& key,
-                    const torch::optim::Optimizer& opt) {
-  torch::serialize::OutputArchive sub;
-  opt.save(sub);
-  archive.write(key, sub);
-}
-
-void ReadOptimizer(torch::serialize::InputArchive& archive, const std::string& key,
-                   torch::optim::Optimizer& opt) {
-  torch::serialize::InputArchive sub;
-  archive.read(key, sub);
-  opt.load(sub);
-}
-
 torch::Tensor ReadTensor(torch::serialize::InputArchive& archive, const std::string& key) {
   torch::Tensor t;  // undefined, so read() hands over the stored tensor instead of rebinding one of ours
   archive.read(key, t, /*is_buffer=*/true);
@@ -230,13 +203,13 @@ SacMetrics Sac::Update(const ReplayBatch& batch) {
 }
 
 void Sac::Save(torch::serialize::OutputArchive& archive) const {
-  WriteModule(archive, "policy", *policy_);
-  WriteModule(archive, "target_policy", *target_policy_);
-  WriteModule(archive, "critic", *critic_);
-  WriteModule(archive, "target_critic", *target_critic_);
-  WriteOptimizer(archive, "actor_opt", *actor_opt_);
-  WriteOptimizer(archive, "critic_opt", *critic_opt_);
-  WriteOptimizer(archive, "alpha_opt", *alpha_opt_);
+  internal::WriteSub(archive, "policy", *policy_);
+  internal::WriteSub(archive, "target_policy", *target_policy_);
+  internal::WriteSub(archive, "critic", *critic_);
+  internal::WriteSub(archive, "target_critic", *target_critic_);
+  internal::WriteSub(archive, "actor_opt", *actor_opt_);
+  internal::WriteSub(archive, "critic_opt", *critic_opt_);
+  internal::WriteSub(archive, "alpha_opt", *alpha_opt_);
   archive.write("log_alpha", log_alpha_.detach().clone(), /*is_buffer=*/true);
   archive.write("generator", gen_.get_state(), true);
   torch::Tensor rng = torch::empty({4}, torch::kInt64);  // the 4 uint64 words, bit for bit
@@ -249,13 +222,13 @@ void Sac::Save(torch::serialize::OutputArchive& archive) const {
 }
 
 void Sac::Load(torch::serialize::InputArchive& archive) {
-  ReadModule(archive, "policy", *policy_);
-  ReadModule(archive, "target_policy", *target_policy_);
-  ReadModule(archive, "critic", *critic_);
-  ReadModule(archive, "target_critic", *target_critic_);
-  ReadOptimizer(archive, "actor_opt", *actor_opt_);
-  ReadOptimizer(archive, "critic_opt", *critic_opt_);
-  ReadOptimizer(archive, "alpha_opt", *alpha_opt_);
+  internal::ReadSub(archive, "policy", *policy_);
+  internal::ReadSub(archive, "target_policy", *target_policy_);
+  internal::ReadSub(archive, "critic", *critic_);
+  internal::ReadSub(archive, "target_critic", *target_critic_);
+  internal::ReadSub(archive, "actor_opt", *actor_opt_);
+  internal::ReadSub(archive, "critic_opt", *critic_opt_);
+  internal::ReadSub(archive, "alpha_opt", *alpha_opt_);
   {
     torch::NoGradGuard no_grad;
     log_alpha_.copy_(ReadTensor(archive, "log_alpha"));  // in place: alpha_opt_ holds this tensor
@@ -278,68 +251,6 @@ void Sac::Load(torch::serialize::InputArchive& archive) {
 
 void ScaleAction(const EnvSpec& spec, const double* unit_action, double* env_action) {
   for (int d = 0; d < spec.act_dim(); ++d) env_action[d] = unit_action[d] * spec.action_space.high[d];
-}
-
-double EvaluatePolicy(Sac& sac, Env& eval_env, int episodes, uint64_t seed) {
-  if (episodes <= 0) {
-    throw std::invalid_argument("EvaluatePolicy: episodes must be >= 1, got " + std::to_string(episodes));
-  }
-  const EnvSpec& spec = sac.spec();
-  if (eval_env.obs_dim() != spec.obs_dim() || eval_env.act_dim() != spec.act_dim()) {
-    throw std::invalid_argument("EvaluatePolicy: " + eval_env.spec().id + " does not match the agent's " +
-                                spec.id);
-  }
-  std::vector<double> obs(spec.obs_dim()), action(spec.act_dim()), env_action(spec.act_dim());
-  double total = 0.0;
-  for (int episode = 0; episode < episodes; ++episode) {
-    if (episode == 0) {
-      eval_env.Reset(obs, seed);
-    } else {
-      eval_env.Reset(obs);  // continues the seeded stream: distinct start states
-    }
-    for (;;) {
-      sac.Act(obs.data(), /*deterministic=*/true, action.data());
-      ScaleAction(spec, action.data(), env_action.data());
-      const StepResult r = eval_env.Step(env_action, obs);
-      total += r.reward;
-      if (r.terminated || r.truncated) break;
-    }
-  }
-  return total / episodes;
-}
-
-SacTrainResult TrainSac(Sac& sac, Env& env, int64_t steps, uint64_t seed, int64_t eval_every, Env* eval_env,
-                        int eval_episodes) {
-  const EnvSpec& spec = sac.spec();
-  if (env.obs_dim() != spec.obs_dim() || env.act_dim() != spec.act_dim()) {
-    throw std::invalid_argument("TrainSac: " + env.spec().id + " does not match the agent's " + spec.id);
-  }
-  const uint64_t eval_seed = SeedFor(seed, 2);
-  std::vector<double> obs(spec.obs_dim()), next_obs(spec.obs_dim()), action(spec.act_dim()),
-      env_action(spec.act_dim());
-  SacTrainResult result;
-  env.Reset(obs, seed);
-  double episode_return = 0.0;
-  for (int64_t t = 0; t < steps; ++t) {
-    sac.Act(obs.data(), /*deterministic=*/false, action.data());
-    ScaleAction(spec, action.data(), env_action.data());
-    const StepResult r = env.Step(env_action, next_obs);
-    sac.Observe(obs.data(), action.data(), r.reward, next_obs.data(), r.terminated, r.truncated);
-    episode_return += r.reward;
-    if (auto metrics = sac.MaybeUpdate(sac.num_steps())) result.last_metrics = *metrics;
-    if (r.terminated || r.truncated) {
-      result.episode_returns.push_back(episode_return);
-      episode_return = 0.0;
-      env.Reset(obs);
-    } else {
-      std::swap(obs, next_obs);  // swaps buffers, no allocation
-    }
-    if (eval_env != nullptr && eval_every > 0 && sac.num_steps() % eval_every == 0) {
-      result.eval_steps.push_back(sac.num_steps());
-      result.eval_returns.push_back(EvaluatePolicy(sac, *eval_env, eval_episodes, eval_seed));
-    }
-  }
-  return result;
 }
 
 }  // namespace vild::rl

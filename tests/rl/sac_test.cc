@@ -10,46 +10,12 @@
 
 #include <gtest/gtest.h>
 
-#ifdef __GLIBC__
-#include <dlfcn.h>
-#include <malloc.h>
-#endif
-
 #include "vild/env/registry.h"
 #include "vild/rl/replay_buffer.h"
+#include "vild/rl/trainer.h"
 
 namespace vild::rl {
 namespace {
-
-// One thread for LibTorch and for OpenBLAS (torch::set_num_threads does not reach OpenBLAS's workers, which
-// spin on these small matrix products on a shared 2-core machine: ~1.6x slower), restored on scope exit so
-// the other tests in this binary find the process as it was.
-class OneCpuThread {
- public:
-  OneCpuThread() : torch_threads_(torch::get_num_threads()) {
-    torch::set_num_threads(1);
-#ifdef __GLIBC__
-    get_ = reinterpret_cast<int (*)()>(dlsym(RTLD_DEFAULT, "openblas_get_num_threads"));
-    set_ = reinterpret_cast<void (*)(int)>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"));
-    if (get_ != nullptr && set_ != nullptr) {
-      blas_threads_ = get_();
-      set_(1);
-    }
-#endif
-  }
-  ~OneCpuThread() {
-    torch::set_num_threads(torch_threads_);
-    if (blas_threads_ > 0) set_(blas_threads_);
-  }
-  OneCpuThread(const OneCpuThread&) = delete;
-  OneCpuThread& operator=(const OneCpuThread&) = delete;
-
- private:
-  int torch_threads_;
-  int blas_threads_ = 0;
-  int (*get_)() = nullptr;
-  void (*set_)(int) = nullptr;
-};
 
 // Warm-up and updates from step 100, small batches: fast enough for unit tests.
 SacConfig FastConfig() {
@@ -92,36 +58,29 @@ void ExpectSameMetrics(const SacMetrics& a, const SacMetrics& b, const std::stri
 }
 
 // The key test: the paper's SAC settings (10001 random steps, updates from step 1000) swing the pendulum up
-// within 20000 env steps.
+// within 20000 env steps, driven by the same Trainer as `vild rl` (evaluations of 10 greedy episodes).
 TEST(SacTest, LearnsPendulumToBetterThanMinus250In20000Steps) {
-  const OneCpuThread one_thread;
-#ifdef __GLIBC__
-  // Each update frees its activations at the heap top; glibc's default trim threshold (128 KiB) hands that
-  // memory back to the kernel and faults it in again on the next update, which makes this test 2-3x slower.
-  mallopt(M_TRIM_THRESHOLD, 256 << 20);
-  struct RestoreTrim {
-    ~RestoreTrim() { mallopt(M_TRIM_THRESHOLD, 128 << 10); }
-  } restore_trim;
-#endif
   const auto start = std::chrono::steady_clock::now();
-  auto env = MakeEnv("Pendulum-v0");
-  auto eval_env = MakeEnv("Pendulum-v0");
-  Sac sac(env->spec(), SacConfig{}, 7);
-  const SacTrainResult result = TrainSac(sac, *env, 20000, 7, 2000, eval_env.get(), 10);
+  TrainerConfig tc;
+  tc.total_steps = 20000;
+  tc.eval_every = 2000;
+  tc.eval_episodes = 10;
+  tc.checkpoint_every = 0;  // no out_dir: nothing is written
+  Trainer trainer(tc, MakeAgent("sac", MakeEnv("Pendulum-v0"), AgentConfigs{}, 7), MakeEnv("Pendulum-v0"), 7);
+  trainer.Run();
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  ASSERT_EQ(result.eval_returns.size(), 10u);
-  for (size_t i = 0; i < result.eval_returns.size(); ++i) {
-    std::printf("[ SAC      ] step %6lld  eval return %8.1f\n", static_cast<long long>(result.eval_steps[i]),
-                result.eval_returns[i]);
+  const auto& evals = trainer.eval_history();
+  ASSERT_EQ(evals.size(), 11u);  // step 0 and every 2000 steps
+  for (const auto& [step, ret] : evals) {
+    std::printf("[ SAC      ] step %6lld  eval return %8.1f\n", static_cast<long long>(step), ret);
   }
-  std::printf("[ SAC      ] %lld updates, alpha %.4f, %.1f s\n", static_cast<long long>(sac.num_updates()),
-              sac.alpha(), seconds);
-  EXPECT_EQ(sac.num_updates(), 20000 - 1000 + 1);  // one per env step from step 1000 on
-  EXPECT_GE(result.eval_returns.back(), -250.0);
+  std::printf("[ SAC      ] alpha %.4f, %.1f s\n", trainer.agent().entropy_coef(), seconds);
+  EXPECT_EQ(evals.back().first, 20000);
+  EXPECT_LE(evals.front().second, -900.0) << "the untrained policy should not already swing up";
+  EXPECT_GE(evals.back().second, -250.0);
 }
 
 TEST(SacTest, SameSeedGivesIdenticalMetricsFor300Updates) {
-  const OneCpuThread one_thread;
   auto env_a = MakeEnv("Pendulum-v0");
   auto env_b = MakeEnv("Pendulum-v0");
   Sac a(env_a->spec(), FastConfig(), 3);
@@ -140,7 +99,6 @@ TEST(SacTest, SameSeedGivesIdenticalMetricsFor300Updates) {
 }
 
 TEST(SacTest, SaveLoadRoundTripGivesIdenticalActionsAndNextUpdate) {
-  const OneCpuThread one_thread;
   auto env = MakeEnv("Pendulum-v0");
   Sac sac(env->spec(), FastConfig(), 5);
   RunSteps(sac, *env, 300, 1);

@@ -123,20 +123,4 @@ class Sac {
 // Env action for an agent action in [-1, 1]: a * high per dimension (the reference's NormalizeGymWrapper).
 void ScaleAction(const EnvSpec& spec, const double* unit_action, double* env_action);
 
-// Mean return of `episodes` greedy episodes on `eval_env`, the first reset seeded with `seed`.
-double EvaluatePolicy(Sac& sac, Env& eval_env, int episodes, uint64_t seed);
-
-struct SacTrainResult {
-  std::vector<int64_t> eval_steps;      // env steps at each evaluation
-  std::vector<double> eval_returns;     // mean greedy return at those steps
-  std::vector<double> episode_returns;  // env returns of the finished training episodes
-  std::optional<SacMetrics> last_metrics;
-};
-
-// The plain off-policy loop: `steps` env steps on `env` (first reset seeded with `seed`), one MaybeUpdate per
-// step, and, if eval_env and eval_every > 0, an evaluation of `eval_episodes` greedy episodes every
-// eval_every steps (always from the same eval seed, so the curve compares like with like).
-SacTrainResult TrainSac(Sac& sac, Env& env, int64_t steps, uint64_t seed, int64_t eval_every, Env* eval_env,
-                        int eval_episodes = 10);
-
 }  // namespace vild::rl
