@@ -151,12 +151,13 @@ PosteriorImpl::Dist PosteriorImpl::forward(const torch::Tensor& obs, const torch
 }
 
 PosteriorImpl::Sample PosteriorImpl::SampleWithNoise(const Dist& dist, const torch::Tensor& eps) const {
-  const torch::Tensor std = torch::exp(dist.log_std);  // (B, da)
-  const torch::Tensor raw = dist.mean + std * eps;     // (B, da)
+  const torch::Tensor raw = dist.mean + torch::exp(dist.log_std) * eps;  // (B, da)
   Sample s;
   s.action = torch::tanh(raw);  // (B, da)
-  const torch::Tensor gauss = -(raw - dist.mean).pow(2) / (2 * std.pow(2)) - 0.5 * std::log(2 * M_PI) - dist.log_std;
-  s.log_prob = gauss.sum(1) - torch::log(1 - s.action.pow(2) + 1e-8).sum(1);  // (B)
+  // log N(raw; mean, std): raw - mean = std * eps, so the quadratic term is -eps^2 / 2 (no parameter in it).
+  const double da = static_cast<double>(eps.size(1));
+  const torch::Tensor gauss = (-0.5 * eps.pow(2) - dist.log_std).sum(1) - 0.5 * std::log(2 * M_PI) * da;  // (B)
+  s.log_prob = gauss - torch::log(1 - s.action.pow(2) + 1e-8).sum(1);                                     // (B)
   return s;
 }
 
@@ -259,11 +260,12 @@ torch::Tensor Vild::ErrorTerm(const torch::Tensor& u, const torch::Tensor& a, co
 
 torch::Tensor Vild::PosteriorLoss(const torch::Tensor& obs, const torch::Tensor& u, const torch::Tensor& k,
                                   const torch::Tensor& eps, double entropy_coef) {
-  const PosteriorImpl::Dist dist = q_psi_->forward(obs, u, k);   // (B, da)
-  const auto plus = q_psi_->SampleWithNoise(dist, eps);          // antithetic pair: +eps ...
-  const auto minus = q_psi_->SampleWithNoise(dist, -eps);        // ... and -eps
-  const torch::Tensor a = torch::cat({plus.action, minus.action});         // (2B, da)
-  const torch::Tensor log_q = torch::cat({plus.log_prob, minus.log_prob});  // (2B)
+  const PosteriorImpl::Dist dist = q_psi_->forward(obs, u, k);  // (B, da)
+  // The antithetic pair (+eps, -eps) as one (2B) sample of the stacked distribution.
+  const PosteriorImpl::Dist dist2{torch::cat({dist.mean, dist.mean}), torch::cat({dist.log_std, dist.log_std})};
+  const auto sample = q_psi_->SampleWithNoise(dist2, torch::cat({eps, -eps}));
+  const torch::Tensor& a = sample.action;        // (2B, da)
+  const torch::Tensor& log_q = sample.log_prob;  // (2B)
   const torch::Tensor obs2 = torch::cat({obs, obs}), u2 = torch::cat({u, u}), k2 = torch::cat({k, k});
   const torch::Tensor r = RewardFromLogit(reward_net_->Logit(obs2, a));  // (2B), gradient flows into a
   const torch::Tensor c = noise_->C(k2).detach();                        // (2B, da)
