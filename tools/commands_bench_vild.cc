@@ -1,11 +1,14 @@
 // `vild bench vild`: the cost of VILD's updates, split into q_psi, omega, importance sampling and the reward
 // step, on the shapes of the paper's runs (HalfCheetah + TRPO: 10 x 1000 demos, 1000-row agent batches;
 // Humanoid + SAC: 256-row replay batches), next to the reference PyTorch code's figures on this machine.
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <map>
 #include <string>
 #include <vector>
 
+#include <torch/csrc/autograd/profiler_legacy.h>
 #include <torch/torch.h>
 
 #include "cli_util.h"
@@ -22,6 +25,7 @@ struct BenchVildArgs {
   int rounds = 5;
   int threads = 1;
   uint64_t seed = 0;
+  int profile = 0;  // calls to profile per shape (0: none)
 };
 
 // Random demonstrations of the given shape (the cost does not depend on the values).
@@ -93,6 +97,57 @@ void Report(const char* name, const Split& s, int calls, double paper_ms) {
   std::printf("\n");
 }
 
+// Self time per ATen op (inclusive time minus that of the ops nested in it) over `calls` discriminator calls,
+// from LibTorch's legacy CPU profiler: where the milliseconds of one call go.
+void ProfileCalls(const char* name, il::Vild& v, const torch::Tensor& obs, const torch::Tensor& act, int q_steps,
+                  int calls) {
+  struct OpTime {
+    double self_us = 0.0;
+    int64_t count = 0;
+  };
+  std::map<std::string, OpTime> ops;
+  double total_us = 0.0;
+  {
+    namespace prof = torch::autograd::profiler;
+    prof::TLSLegacyProfilerGuard guard(
+        torch::profiler::impl::ProfilerConfig(torch::profiler::impl::ProfilerState::CPU),
+        [&](const prof::thread_event_lists& lists) {
+          for (const auto& events : lists) {
+            std::vector<std::pair<const prof::LegacyEvent*, double>> stack;  // open range, its children's time
+            for (const prof::LegacyEvent& e : events) {
+              if (e.kindStr() == "push") {
+                stack.emplace_back(&e, 0.0);
+              } else if (e.kindStr() == "pop" && !stack.empty()) {
+                const auto [open, children_us] = stack.back();
+                stack.pop_back();
+                const double us = open->cpuElapsedUs(e);
+                OpTime& t = ops[open->name()];
+                t.self_us += us - children_us;
+                ++t.count;
+                if (stack.empty()) {
+                  total_us += us;
+                } else {
+                  stack.back().second += us;
+                }
+              }
+            }
+          }
+        });
+    Split unused;
+    for (int i = 0; i < calls; ++i) TimeCall(v, obs, act, q_steps, unused);
+  }
+  std::vector<std::pair<std::string, OpTime>> sorted(ops.begin(), ops.end());
+  std::sort(sorted.begin(), sorted.end(), [](const auto& a, const auto& b) { return a.second.self_us > b.second.self_us; });
+  std::printf("profile: %s, %d calls, %.2f ms of ATen ops per call (profiler overhead included)\n", name, calls,
+              1e-3 * total_us / calls);
+  std::printf("  %-44s %10s %8s %9s\n", "op", "ms/call", "calls", "us each");
+  for (size_t i = 0; i < std::min<size_t>(sorted.size(), 18); ++i) {
+    const OpTime& t = sorted[i].second;
+    std::printf("  %-44s %10.3f %8.0f %9.1f\n", sorted[i].first.c_str(), 1e-3 * t.self_us / calls,
+                static_cast<double>(t.count) / calls, t.self_us / static_cast<double>(t.count));
+  }
+}
+
 void RunBenchVild(const BenchVildArgs& args) {
   torch::set_num_threads(args.threads);
   std::printf("vild bench vild: %d LibTorch thread(s), medians of %d rounds\n", args.threads, args.rounds);
@@ -110,6 +165,7 @@ void RunBenchVild(const BenchVildArgs& args) {
     }
     Report("HalfCheetah TRPO, 10 q steps/call", early, 5, 532.0);
     Report("HalfCheetah TRPO, 1 q step/call", late, 5, 265.0);
+    if (args.profile > 0) ProfileCalls("HalfCheetah TRPO, 10 q steps/call", v, obs, act, 10, args.profile);
   }
   {
     // Humanoid-v2 + SAC: 376-d states, 17-d actions, 256-row replay batch, one call per env step.
@@ -121,6 +177,7 @@ void RunBenchVild(const BenchVildArgs& args) {
     s = Split{};
     for (int r = 0; r < args.rounds * 20; ++r) TimeCall(v, obs, act, 1, s);
     Report("Humanoid SAC, per env step", s, 1, 0.0);
+    if (args.profile > 0) ProfileCalls("Humanoid SAC, per env step", v, obs, act, 1, args.profile);
     std::printf("  (the reference spends 43.9 ms of updates per env step, discriminator + SAC; add `vild bench rl`'s "
                 "SAC update for the total)\n");
   }
@@ -134,6 +191,8 @@ void AddBenchVildCommand(CLI::App& bench) {
   cmd->add_option("--rounds", args->rounds, "Interleaved rounds (medians reported)")->capture_default_str();
   cmd->add_option("--threads", args->threads, "LibTorch intra-op threads")->capture_default_str();
   cmd->add_option("--seed", args->seed, "Seed")->capture_default_str();
+  cmd->add_option("--profile", args->profile, "Also profile this many calls per shape: self time per ATen op")
+      ->capture_default_str();
   cmd->callback([args] { RunBenchVild(*args); });
 }
 
