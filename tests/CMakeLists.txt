@@ -31,3 +31,8 @@ target_precompile_headers(vild_learn_tests REUSE_FROM vild_learn)
 target_compile_definitions(vild_learn_tests PRIVATE VILD_TEST_CONFIG_DIR="${PROJECT_SOURCE_DIR}/configs")
 vild_set_warnings(vild_learn_tests)
 gtest_discover_tests(vild_learn_tests DISCOVERY_TIMEOUT 120 PROPERTIES LABELS learn)
+
+# The CLI: a shell test per command that the library tests do not reach.
+add_test(NAME cli.ScoreIsMeanOfLast100AndStandardErrorOverRuns
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/score_test.sh $<TARGET_FILE:vild>)
+set_tests_properties(cli.ScoreIsMeanOfLast100AndStandardErrorOverRuns PROPERTIES LABELS cli)

@@ -24,8 +24,8 @@ config::RlRunConfig ReadRunConfig(const std::string& run_dir) {
   return config::FromYaml(text.str(), path);
 }
 
-double MeanOfLast100(const std::vector<std::pair<int64_t, double>>& evals, size_t* count) {
-  const size_t n = std::min<size_t>(100, evals.size());
+double MeanOfLast(const std::vector<std::pair<int64_t, double>>& evals, size_t last, size_t* count) {
+  const size_t n = std::min(last, evals.size());
   double sum = 0.0;
   for (size_t i = evals.size() - n; i < evals.size(); ++i) sum += evals[i].second;
   if (count != nullptr) *count = n;

@@ -17,8 +17,8 @@ double Median(std::vector<double> v);
 std::function<void(const rl::ProgressInfo&)> MakeReporter();
 // The resolved configuration a run wrote into its directory (for --resume); names the file when missing.
 config::RlRunConfig ReadRunConfig(const std::string& run_dir);
-// Mean of the last (up to) 100 evaluation returns, the paper's score; `count` gets how many were used.
-double MeanOfLast100(const std::vector<std::pair<int64_t, double>>& evals, size_t* count);
+// Mean of the last (up to) `last` evaluation returns (100: the paper's score); `count` gets how many were used.
+double MeanOfLast(const std::vector<std::pair<int64_t, double>>& evals, size_t last, size_t* count);
 using vild::WriteTextAtomically;  // vild/core/files.h
 
 }  // namespace vild::cli

@@ -17,5 +17,6 @@ void AddDataCommands(CLI::App& app);
 CLI::App* DataCommand(CLI::App& app);
 void AddDataGenerateCommand(CLI::App& app);  // `vild data generate`
 void AddTrainCommand(CLI::App& app);
+void AddScoreCommand(CLI::App& app);  // `vild score RUN...`
 
 }  // namespace vild::cli

@@ -70,7 +70,7 @@ void RunRl(const RlArgs& args) {
   trainer.Run(resume);
   const auto& evals = trainer.eval_history();
   size_t n = 0;
-  const double last100 = MeanOfLast100(evals, &n);
+  const double last100 = MeanOfLast(evals, 100, &n);
   std::printf("final eval return %.2f, best %.2f, mean of the last %zu evaluations %.2f\n",
               evals.empty() ? NAN : evals.back().second, trainer.best_eval_return(), n, last100);
   std::printf("wrote %s/{config.yaml, progress.csv, monitor.csv, checkpoint.pt, policy.pt, best_model.pt}\n",

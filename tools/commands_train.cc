@@ -116,7 +116,7 @@ void RunTrain(const TrainArgs& args) {
               il::FormatQualityTable(report, demos).c_str());
   const auto& evals = trainer.eval_history();
   size_t n = 0;
-  const double last100 = MeanOfLast100(evals, &n);
+  const double last100 = MeanOfLast(evals, 100, &n);
   double best_demo = -INFINITY, mean_demo = 0.0;
   int known = 0;
   for (const auto& d : demos.demonstrators) {

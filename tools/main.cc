@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   vild::cli::AddDataCommands(app);
   vild::cli::AddDataGenerateCommand(app);
   vild::cli::AddTrainCommand(app);
+  vild::cli::AddScoreCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
