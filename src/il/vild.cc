@@ -248,11 +248,6 @@ torch::Tensor Vild::RewardFromLogit(const torch::Tensor& logit) const {
   return config_.negative_reward ? -torch::softplus(logit) : torch::softplus(logit);
 }
 
-torch::Tensor Vild::GpOutput(const torch::Tensor& obs, const torch::Tensor& actions) {
-  const torch::Tensor d = reward_net_->Logit(obs, actions);                                   // (B)
-  return config_.loss == "linear" ? config_.reward_bound * torch::sigmoid(d) : d;  // the net's full output
-}
-
 torch::Tensor Vild::ErrorTerm(const torch::Tensor& u, const torch::Tensor& a, const torch::Tensor& c) const {
   // Gaussian: 1/2 ||u - a||^2_{C^-1}; Laplace (appendix A.4): ||(u - a) / c||_1.
   return laplace_ ? (u - a).abs() / c : 0.5 * (u - a).pow(2) / c;  // (B', da)
@@ -401,10 +396,14 @@ double Vild::UpdateReward(const torch::Tensor& demo_obs, const torch::Tensor& de
       fake = fake.index_select(0, torch::randperm(fake.size(0), gen_, torch::kLong).slice(0, 0, n));
     }
     const torch::Tensor alpha = at::rand({n, 1}, gen_, torch::kFloat32);  // (n, 1)
-    const torch::Tensor mix = (alpha * real + (1 - alpha) * fake).requires_grad_(true);  // (n, ds + da)
-    const torch::Tensor out = GpOutput(mix.slice(1, 0, obs_dim_), mix.slice(1, obs_dim_, obs_dim_ + act_dim_));
-    const torch::Tensor grad = torch::autograd::grad({out.sum()}, {mix}, {}, /*retain_graph=*/true,
-                                                     /*create_graph=*/true)[0];  // (n, ds + da)
+    const torch::Tensor mix = alpha * real + (1 - alpha) * fake;         // (n, ds + da)
+    // Gradient of D's full output at the mixes, by the chain rule as ordinary ops (one backward pass for gp).
+    const auto [d, grad_d] = reward_net_->LogitAndInputGrad(mix);  // (n), (n, ds + da)
+    torch::Tensor grad = grad_d;                                    // (n, ds + da)
+    if (config_.loss == "linear") {  // D = bound * sigmoid(d)
+      const torch::Tensor sig = torch::sigmoid(d);
+      grad = (config_.reward_bound * sig * (1 - sig)).unsqueeze(1) * grad_d;
+    }
     gp = config_.gp_lambda * (grad.norm(2, 1) - config_.gp_center).pow(2).mean();
   }
   (loss + gp).backward();

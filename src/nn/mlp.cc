@@ -11,6 +11,30 @@ Activation ParseActivation(const std::string& name) {
   throw std::invalid_argument("activation '" + name + "' is unknown; expected 'tanh' or 'relu'");
 }
 
+namespace {
+
+class SigmoidTanh : public torch::autograd::Function<SigmoidTanh> {
+ public:
+  static torch::Tensor forward(torch::autograd::AutogradContext* ctx, const torch::Tensor& x) {
+    torch::Tensor y = torch::sigmoid(x * 2.0);  // same shape as x
+    y.mul_(2.0).sub_(1.0);
+    ctx->save_for_backward({y});
+    return y;
+  }
+  static torch::autograd::tensor_list backward(torch::autograd::AutogradContext* ctx,
+                                               torch::autograd::tensor_list grad) {
+    const torch::Tensor y = ctx->get_saved_variables()[0];
+    return {torch::tanh_backward(grad[0], y)};  // grad * (1 - y^2)
+  }
+};
+
+}  // namespace
+
+torch::Tensor Tanh(const torch::Tensor& x) {
+  // Small tensors (batch-1 rollout inference) pay per-op overhead, not per element: one kernel is cheaper there.
+  return x.numel() < 8192 ? torch::tanh(x) : SigmoidTanh::apply(x);
+}
+
 void ScaleOutputLayer(torch::nn::Linear& layer, double scale) {
   torch::NoGradGuard no_grad;
   layer->weight.mul_(scale);
@@ -55,9 +79,31 @@ MlpImpl::MlpImpl(const MlpOptions& options) : options_(options) {
 torch::Tensor MlpImpl::Features(torch::Tensor x) {
   for (const auto& layer : *hidden_) {
     x = layer->as<torch::nn::Linear>()->forward(x);
-    x = options_.activation == Activation::kTanh ? torch::tanh(x) : torch::relu(x);
+    x = options_.activation == Activation::kTanh ? Tanh(x) : torch::relu(x);
   }
   return x;
+}
+
+MlpImpl::OutputAndInputGrad MlpImpl::ForwardWithInputGrad(torch::Tensor x) {
+  if (!output_ || options_.out != 1) {
+    throw std::logic_error("Mlp::ForwardWithInputGrad needs a scalar output layer, got out = " +
+                           std::to_string(options_.out));
+  }
+  const bool tanh = options_.activation == Activation::kTanh;
+  std::vector<torch::Tensor> slopes;  // act'(z_l) per hidden layer: (B, H_l)
+  for (const auto& layer : *hidden_) {
+    const torch::Tensor z = layer->as<torch::nn::Linear>()->forward(x);  // (B, H_l)
+    x = tanh ? Tanh(z) : torch::relu(z);
+    slopes.push_back(tanh ? 1 - x * x : (z > 0).to(z.scalar_type()));
+  }
+  OutputAndInputGrad r;
+  r.out = output_->forward(x).squeeze(1);                               // (B)
+  torch::Tensor g = output_->weight.expand({x.size(0), x.size(1)});  // (B, H_L): d out / d h_L
+  for (size_t l = slopes.size(); l-- > 0;) {
+    g = torch::mm(g * slopes[l], hidden_[l]->as<torch::nn::Linear>()->weight);  // (B, in_l)
+  }
+  r.grad = g;  // (B, in)
+  return r;
 }
 
 torch::Tensor MlpImpl::forward(torch::Tensor x) {

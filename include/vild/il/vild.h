@@ -65,6 +65,8 @@ class RewardNetImpl : public torch::nn::Module {
  public:
   RewardNetImpl(int64_t obs_dim, int64_t act_dim, const std::vector<int64_t>& hidden, nn::Activation activation);
   torch::Tensor Logit(const torch::Tensor& obs, const torch::Tensor& action);  // (B, ds), (B, da) -> (B)
+  // The logit of rows x = (s, a) (B, ds + da) and its gradient with respect to x (for the gradient penalty).
+  nn::MlpImpl::OutputAndInputGrad LogitAndInputGrad(const torch::Tensor& x) { return net_->ForwardWithInputGrad(x); }
 
  private:
   nn::Mlp net_{nullptr};
@@ -156,7 +158,6 @@ class Vild {
   double UpdateReward(const torch::Tensor& demo_obs, const torch::Tensor& demo_actions, const torch::Tensor& weight,
                       const torch::Tensor& agent_obs, const torch::Tensor& agent_actions, VildMetrics* metrics);
   torch::Tensor RewardFromLogit(const torch::Tensor& logit) const;  // the RL reward of a logit
-  torch::Tensor GpOutput(const torch::Tensor& obs, const torch::Tensor& actions);  // the output the GP differentiates
 
   // Loss terms (for tests): the q_psi loss of one antithetic pair batch and the omega loss.
   torch::Tensor PosteriorLoss(const torch::Tensor& obs, const torch::Tensor& u, const torch::Tensor& k,

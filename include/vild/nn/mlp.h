@@ -15,6 +15,11 @@ enum class Activation { kTanh, kRelu };
 // Parses "tanh" / "relu"; throws std::invalid_argument naming the value.
 Activation ParseActivation(const std::string& name);
 
+// tanh(x) as 2 sigmoid(2x) - 1 (within 2e-7 of torch::tanh), with tanh's one-kernel backward: this LibTorch
+// build's tanh kernel costs ~2.3 ns per element, 4x its sigmoid (docs/benchmarks.md). Tensors of fewer than
+// 8192 elements use torch::tanh. Differentiable twice (TRPO's Fisher-vector products).
+torch::Tensor Tanh(const torch::Tensor& x);
+
 struct MlpOptions {
   int64_t in = 0;
   int64_t out = 0;  // 0: no output layer (a trunk for networks with several heads)
@@ -29,6 +34,14 @@ class MlpImpl : public torch::nn::Module {
   torch::Tensor forward(torch::Tensor x);  // (B, in) -> (B, out)
   // Hidden features only (B, hidden.back()), for networks with several heads.
   torch::Tensor Features(torch::Tensor x);
+  // For a scalar-output net (out == 1): the output (B) and its gradient with respect to the input (B, in),
+  // the latter written out as ordinary ops (chain rule through the layers) rather than by autograd.grad, so
+  // that a loss on it (a gradient penalty) needs one plain backward pass instead of a double backward.
+  struct OutputAndInputGrad {
+    torch::Tensor out;   // (B)
+    torch::Tensor grad;  // (B, in)
+  };
+  OutputAndInputGrad ForwardWithInputGrad(torch::Tensor x);
   const MlpOptions& options() const { return options_; }
 
  private:
