@@ -34,6 +34,18 @@ def log_prob(mean, log_std, a):
     return (-0.5 * ((a - mean) * torch.exp(-log_std)) ** 2 - log_std - HALF_LOG_2PI).sum(-1)
 
 
+def random_batches(policy, count, rows, obs_dim):
+    """`count` on-policy-shaped batches (obs, the policy's sampled actions, advantages, returns), drawn before timing."""
+    out = []
+    for _ in range(count):
+        obs = torch.randn(rows, obs_dim)
+        with torch.no_grad():
+            m, s = policy(obs)
+            act = m + torch.exp(s) * torch.randn_like(m)
+        out.append((obs, act, torch.randn(rows), torch.randn(rows)))
+    return out
+
+
 def median_ms(run, repeats, warmup=1, per=1):
     """Median wall milliseconds of run(i) over `repeats` calls after `warmup` untimed ones, divided by `per`."""
     times = []

@@ -14,7 +14,7 @@ import argparse
 import torch
 import torch.nn as nn
 
-from nets import HALF_LOG_2PI, GaussianPolicy, log_prob, median_ms, mlp
+from nets import HALF_LOG_2PI, GaussianPolicy, log_prob, median_ms, mlp, random_batches
 
 def epochs(policy, value, policy_opt, value_opt, obs, act, adv, returns, count, clip=0.2):
     with torch.no_grad():
@@ -52,14 +52,7 @@ def main():
     policy_opt = torch.optim.Adam(policy.parameters(), lr=3e-4)
     value_opt = torch.optim.Adam(value.parameters(), lr=3e-4)
 
-    def make_data():
-        obs = torch.randn(n, obs_dim)
-        with torch.no_grad():
-            m, s = policy(obs)
-            act = m + torch.exp(s) * torch.randn_like(m)
-        return obs, act, torch.randn(n), torch.randn(n)
-
-    data = [make_data() for _ in range(args.updates + 1)]  # drawn outside the timing
+    data = random_batches(policy, args.updates + 1, n, obs_dim)
     ms = median_ms(lambda i: epochs(policy, value, policy_opt, value_opt, *data[i], args.epochs), args.updates,
                    per=args.epochs)
     print(f"python pytorch {torch.__version__} PPO epoch (batch {n}, {args.threads} thread): "

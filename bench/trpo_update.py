@@ -13,7 +13,7 @@ import math
 import torch
 import torch.nn as nn
 
-from nets import GaussianPolicy, log_prob, median_ms, mlp
+from nets import GaussianPolicy, log_prob, median_ms, mlp, random_batches
 
 
 def kl(m0, s0, m1, s1):
@@ -95,14 +95,7 @@ def main():
     obs_dim, act_dim, n = 17, 6, 1000
     policy, value = GaussianPolicy(obs_dim, act_dim), mlp(obs_dim, 1, nn.Tanh)
     value_opt = torch.optim.Adam(value.parameters(), lr=3e-4)
-    def make_data():
-        obs = torch.randn(n, obs_dim)
-        with torch.no_grad():
-            m, s = policy(obs)
-            act = m + torch.exp(s) * torch.randn_like(m)
-        return obs, act, torch.randn(n), torch.randn(n)
-
-    data = [make_data() for _ in range(args.updates + 1)]  # drawn outside the timing
+    data = random_batches(policy, args.updates + 1, n, obs_dim)
     ms = median_ms(lambda i: update(policy, value, value_opt, *data[i]), args.updates)
     print(f"python pytorch {torch.__version__} TRPO update (batch {n}, {args.threads} thread): "
           f"median {ms:.2f} ms over {args.updates} updates")

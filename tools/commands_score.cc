@@ -107,6 +107,10 @@ std::string Fmt(double x, const char* spec = "%.1f") {
 
 std::string Fmt(const std::optional<double>& x) { return x ? Fmt(*x, "%.2f") : "-"; }
 
+// NaN (no evaluations) and absent values become JSON null.
+nlohmann::json Nullable(double x) { return std::isnan(x) ? nlohmann::json(nullptr) : nlohmann::json(x); }
+nlohmann::json Nullable(const std::optional<double>& x) { return x ? nlohmann::json(*x) : nlohmann::json(nullptr); }
+
 void RunScoreCommand(const ScoreArgs& args) {
   if (args.last < 1) throw std::invalid_argument("--last must be >= 1, got " + std::to_string(args.last));
   std::vector<RunScore> scores;
@@ -133,15 +137,15 @@ void RunScoreCommand(const ScoreArgs& args) {
       r["dir"] = s.dir;
       r["steps"] = s.steps;
       r["evaluations"] = s.evals;
-      r["last_mean"] = std::isnan(s.last_mean) ? nlohmann::json(nullptr) : nlohmann::json(s.last_mean);
-      r["final"] = std::isnan(s.final_eval) ? nlohmann::json(nullptr) : nlohmann::json(s.final_eval);
-      r["best"] = std::isnan(s.best_eval) ? nlohmann::json(nullptr) : nlohmann::json(s.best_eval);
-      r["spearman_noise"] = s.spearman_noise ? nlohmann::json(*s.spearman_noise) : nlohmann::json(nullptr);
-      r["spearman_return"] = s.spearman_return ? nlohmann::json(*s.spearman_return) : nlohmann::json(nullptr);
+      r["last_mean"] = Nullable(s.last_mean);
+      r["final"] = Nullable(s.final_eval);
+      r["best"] = Nullable(s.best_eval);
+      r["spearman_noise"] = Nullable(s.spearman_noise);
+      r["spearman_return"] = Nullable(s.spearman_return);
       j["runs"].push_back(r);
     }
-    j["score_mean"] = std::isnan(mean) ? nlohmann::json(nullptr) : nlohmann::json(mean);
-    j["score_standard_error"] = std::isnan(se) ? nlohmann::json(nullptr) : nlohmann::json(se);
+    j["score_mean"] = Nullable(mean);
+    j["score_standard_error"] = Nullable(se);
     std::printf("%s\n", j.dump(2).c_str());
     return;
   }
