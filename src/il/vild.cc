@@ -254,8 +254,9 @@ torch::Tensor Vild::ErrorTerm(const torch::Tensor& u, const torch::Tensor& a, co
 }
 
 torch::Tensor Vild::PosteriorLoss(const torch::Tensor& obs, const torch::Tensor& u, const torch::Tensor& k,
-                                  const torch::Tensor& eps, double entropy_coef) {
+                                  const torch::Tensor& eps, double entropy_coef, double* mean_std) {
   const PosteriorImpl::Dist dist = q_psi_->forward(obs, u, k);  // (B, da)
+  if (mean_std != nullptr) *mean_std = dist.log_std.detach().exp().mean().item<double>();
   // The antithetic pair (+eps, -eps) as one (2B) sample of the stacked distribution.
   const PosteriorImpl::Dist dist2{torch::cat({dist.mean, dist.mean}), torch::cat({dist.log_std, dist.log_std})};
   const auto sample = q_psi_->SampleWithNoise(dist2, torch::cat({eps, -eps}));
@@ -272,17 +273,19 @@ torch::Tensor Vild::PosteriorLoss(const torch::Tensor& obs, const torch::Tensor&
   return loss + l2;
 }
 
-double Vild::UpdatePosterior(const torch::Tensor& index, double entropy_coef) {
+PosteriorStep Vild::UpdatePosterior(const torch::Tensor& index, double entropy_coef) {
   const torch::Tensor obs = demos_.obs.index_select(0, index);    // (B, ds)
   const torch::Tensor u = demos_.actions.index_select(0, index);  // (B, da)
   const torch::Tensor k = demos_.k.index_select(0, index);        // (B)
   const torch::Tensor eps = at::randn({index.size(0), act_dim_}, gen_, torch::kFloat32);  // (B, da)
   nn::FrozenParameters frozen(*reward_net_);  // r_phi is a constant here (the reference computes and discards its grads)
-  const torch::Tensor loss = PosteriorLoss(obs, u, k, eps, entropy_coef);
+  PosteriorStep step;
+  const torch::Tensor loss = PosteriorLoss(obs, u, k, eps, entropy_coef, &step.mean_std);
   posterior_opt_->zero_grad();
   loss.backward();
   posterior_opt_->step();
-  return loss.item<double>();
+  step.loss = loss.item<double>();
+  return step;
 }
 
 torch::Tensor Vild::NoiseLoss(const torch::Tensor& u, const torch::Tensor& a, const torch::Tensor& k) {
@@ -428,7 +431,9 @@ VildMetrics Vild::DiscriminatorCall(const torch::Tensor& agent_obs, const torch:
   for (int i = 0; i < m.q_steps; ++i) {  // q_psi, then omega, each repetition on its own uniform batch
     const torch::Tensor index = UniformIndex();
     if (i == 0) first_index = index;
-    m.posterior_loss = UpdatePosterior(index, entropy_coef);
+    const PosteriorStep q = UpdatePosterior(index, entropy_coef);
+    m.posterior_loss = q.loss;
+    m.posterior_std = q.mean_std;
     m.noise_loss = UpdateNoise(index);
   }
   torch::Tensor index, weight;

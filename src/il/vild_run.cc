@@ -138,7 +138,7 @@ VildHooks::VildHooks(Vild& vild, rl::Agent& agent, const data::Dataset& demos, s
 }
 
 std::vector<std::string> VildHooks::MetricKeys() const {
-  std::vector<std::string> keys = {"vild/posterior_loss", "vild/noise_loss",   "vild/reward_loss",
+  std::vector<std::string> keys = {"vild/posterior_loss", "vild/posterior_std", "vild/noise_loss", "vild/reward_loss",
                                    "vild/gradient_penalty", "vild/demo_reward", "vild/agent_reward",
                                    "vild/is_weight_mean",  "vild/q_steps"};
   for (int64_t k = 0; k < logged_k_; ++k) keys.push_back("vild/c_" + std::to_string(k));
@@ -148,7 +148,8 @@ std::vector<std::string> VildHooks::MetricKeys() const {
 rl::Metrics VildHooks::AfterIterate() {
   if (!updated_) return {};
   updated_ = false;
-  rl::Metrics m = {{"vild/posterior_loss", last_.posterior_loss}, {"vild/noise_loss", last_.noise_loss},
+  rl::Metrics m = {{"vild/posterior_loss", last_.posterior_loss}, {"vild/posterior_std", last_.posterior_std},
+                   {"vild/noise_loss", last_.noise_loss},
                    {"vild/reward_loss", last_.reward_loss},       {"vild/gradient_penalty", last_.gradient_penalty},
                    {"vild/demo_reward", last_.demo_reward},       {"vild/agent_reward", last_.agent_reward},
                    {"vild/is_weight_mean", last_.is_weight_mean}, {"vild/q_steps", double(last_.q_steps)}};

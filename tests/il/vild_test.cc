@@ -108,6 +108,17 @@ TEST_P(PosteriorLossTest, EqualsHandComputedValueOnTwoRowsTo1e5) {
 
 INSTANTIATE_TEST_SUITE_P(NoiseModels, PosteriorLossTest, testing::Values("gaussian", "laplace"));
 
+TEST(PosteriorLossTest, ReportsTheBatchMeanSigmaOfPoint35ForSigmas05And02) {
+  Vild v(TinyDemos(2, 4), VildConfig{}, "trpo", 1000, 3);
+  SetKnownParameters(v, {0.2f, -0.3f}, {std::log(0.5f), std::log(0.2f)}, {std::log(0.1f), std::log(0.4f)});
+  const torch::Tensor obs = torch::tensor({0.1f, -0.2f}).view({2, 1});
+  const torch::Tensor u = torch::tensor({0.3f, -0.9f}).view({2, 1});
+  const torch::Tensor k = torch::tensor({0, 1}, torch::kLong);
+  double mean_std = 0;
+  v.PosteriorLoss(obs, u, k, torch::zeros({2, 1}), 1e-4, &mean_std);
+  EXPECT_NEAR(mean_std, 0.35, 1e-6);
+}
+
 TEST(NoiseLossTest, GaussianAndLaplaceEqualHandComputedValuesTo1e6) {
   for (const std::string model : {"gaussian", "laplace"}) {
     VildConfig cfg;

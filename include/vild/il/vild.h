@@ -115,8 +115,15 @@ struct IsBatch {
   std::vector<double> proposal;  // (K) p~(k)
 };
 
+// One q_psi step: its loss and the batch's mean pre-tanh sigma (how spread the denoised actions a~ still are).
+struct PosteriorStep {
+  double loss = 0.0;
+  double mean_std = 0.0;
+};
+
 struct VildMetrics {
   double posterior_loss = 0.0;  // last q_psi step
+  double posterior_std = 0.0;   // q_psi's mean pre-tanh sigma over that step's batch
   double noise_loss = 0.0;      // last omega step
   double reward_loss = 0.0;     // last reward step (before the penalty)
   double gradient_penalty = 0.0;
@@ -151,7 +158,7 @@ class Vild {
 
   // The building blocks (public for tests).
   torch::Tensor UniformIndex();                                   // (B) first B of a fresh permutation
-  double UpdatePosterior(const torch::Tensor& index, double entropy_coef);
+  PosteriorStep UpdatePosterior(const torch::Tensor& index, double entropy_coef);
   double UpdateNoise(const torch::Tensor& index);
   IsBatch ImportanceSample();
   std::vector<double> Proposal() const;                           // (K) p~(k)
@@ -160,8 +167,9 @@ class Vild {
   torch::Tensor RewardFromLogit(const torch::Tensor& logit) const;  // the RL reward of a logit
 
   // Loss terms (for tests): the q_psi loss of one antithetic pair batch and the omega loss.
+  // mean_std, when given, receives the batch's mean pre-tanh sigma.
   torch::Tensor PosteriorLoss(const torch::Tensor& obs, const torch::Tensor& u, const torch::Tensor& k,
-                              const torch::Tensor& eps, double entropy_coef);
+                              const torch::Tensor& eps, double entropy_coef, double* mean_std = nullptr);
   torch::Tensor NoiseLoss(const torch::Tensor& u, const torch::Tensor& a, const torch::Tensor& k);
 
   std::vector<DemonstratorQuality> Quality() const;
