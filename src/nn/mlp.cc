@@ -1,7 +1,9 @@
 #include "vild/nn/mlp.h"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <vector>
 
 namespace vild::nn {
 
@@ -76,7 +78,72 @@ MlpImpl::MlpImpl(const MlpOptions& options) : options_(options) {
   if (options.output_scale != 1.0) ScaleOutputLayer(output_, options.output_scale);
 }
 
+namespace {
+
+// Rollouts and evaluations push one row at a time through these 100-unit nets, where LibTorch's per-op
+// overhead (a few µs per op, ~7 ops) is most of the cost; such rows take plain loops instead.
+bool IsRowInference(const torch::Tensor& x) {
+  return !torch::GradMode::is_enabled() && x.dim() == 2 && x.size(0) == 1 && x.scalar_type() == torch::kFloat32 &&
+         x.is_contiguous() && x.device().is_cpu();
+}
+
+bool IsPlainLinear(const torch::nn::LinearImpl& layer) {
+  const torch::Tensor &w = layer.weight, &b = layer.bias;
+  return b.defined() && w.scalar_type() == torch::kFloat32 && b.scalar_type() == torch::kFloat32 &&
+         w.is_contiguous() && b.is_contiguous();
+}
+
+// y = W x + b for one row, W (out, in) row-major; eight partial sums so that the adds of a dot product overlap.
+void LinearRow(const torch::nn::LinearImpl& layer, const float* x, float* y) {
+  const int64_t out = layer.weight.size(0), in = layer.weight.size(1);
+  const float* w = layer.weight.data_ptr<float>();
+  const float* b = layer.bias.data_ptr<float>();
+  for (int64_t o = 0; o < out; ++o) {
+    const float* r = w + o * in;
+    float s[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+    int64_t i = 0;
+    for (; i + 8 <= in; i += 8) {
+      for (int j = 0; j < 8; ++j) s[j] += r[i + j] * x[i + j];
+    }
+    float tail = b[o];
+    for (; i < in; ++i) tail += r[i] * x[i];
+    y[o] = tail + (((s[0] + s[1]) + (s[2] + s[3])) + ((s[4] + s[5]) + (s[6] + s[7])));
+  }
+}
+
+// The hidden layers (each followed by the activation), then the output layer if there is one, on one row x
+// (1, in) -> (1, width). Undefined when a layer is not plain float32: the caller then takes LibTorch's path.
+torch::Tensor RowForward(const torch::nn::ModuleList& hidden, const torch::nn::LinearImpl* output, Activation act,
+                         const torch::Tensor& x) {
+  thread_local std::vector<const torch::nn::LinearImpl*> layers;
+  thread_local std::vector<float> in, out;
+  layers.clear();
+  for (const auto& m : *hidden) layers.push_back(m->as<torch::nn::LinearImpl>());
+  if (output != nullptr) layers.push_back(output);
+  for (const auto* l : layers) {
+    if (l == nullptr || !IsPlainLinear(*l)) return {};
+  }
+  in.assign(x.data_ptr<float>(), x.data_ptr<float>() + x.size(1));
+  for (size_t l = 0; l < layers.size(); ++l) {
+    out.resize(static_cast<size_t>(layers[l]->weight.size(0)));
+    LinearRow(*layers[l], in.data(), out.data());
+    if (output == nullptr || l + 1 < layers.size()) {
+      for (float& v : out) v = act == Activation::kTanh ? std::tanh(v) : std::max(v, 0.0f);
+    }
+    std::swap(in, out);
+  }
+  torch::Tensor y = torch::empty({1, static_cast<int64_t>(in.size())}, x.options());  // (1, width)
+  std::copy(in.begin(), in.end(), y.data_ptr<float>());
+  return y;
+}
+
+}  // namespace
+
 torch::Tensor MlpImpl::Features(torch::Tensor x) {
+  if (IsRowInference(x)) {
+    torch::Tensor y = RowForward(hidden_, nullptr, options_.activation, x);
+    if (y.defined()) return y;
+  }
   for (const auto& layer : *hidden_) {
     x = layer->as<torch::nn::Linear>()->forward(x);
     x = options_.activation == Activation::kTanh ? Tanh(x) : torch::relu(x);
@@ -107,6 +174,10 @@ MlpImpl::OutputAndInputGrad MlpImpl::ForwardWithInputGrad(torch::Tensor x) {
 }
 
 torch::Tensor MlpImpl::forward(torch::Tensor x) {
+  if (IsRowInference(x)) {
+    torch::Tensor y = RowForward(hidden_, output_ ? output_.get() : nullptr, options_.activation, x);
+    if (y.defined()) return y;
+  }
   x = Features(std::move(x));
   return output_ ? output_->forward(x) : x;
 }

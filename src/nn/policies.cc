@@ -1,5 +1,6 @@
 #include "vild/nn/policies.h"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -31,7 +32,28 @@ GaussianPolicyImpl::GaussianPolicyImpl(const PolicyOptions& options) : options_(
   log_std = register_parameter("log_std", torch::full({1, options.act_dim}, options.log_std_init));
 }
 
+namespace {
+// One row without autograd (a rollout or evaluation step): the element-wise part as plain loops, since each
+// LibTorch op on a (1, act_dim) tensor costs more than the arithmetic.
+bool IsRowInference(const torch::Tensor& obs) {
+  return !torch::GradMode::is_enabled() && obs.dim() == 2 && obs.size(0) == 1 && obs.scalar_type() == torch::kFloat32;
+}
+}  // namespace
+
 DiagGaussian GaussianPolicyImpl::forward(const torch::Tensor& obs) {
+  if (IsRowInference(obs)) {
+    torch::Tensor mean = mean_net_->forward(obs).contiguous();  // (1, act_dim), tanh applied in place
+    torch::Tensor ls = torch::empty_like(mean);                 // (1, act_dim)
+    float* m = mean.data_ptr<float>();
+    float* l = ls.data_ptr<float>();
+    const torch::Tensor log_std_c = log_std.contiguous();
+    const float* p = log_std_c.data_ptr<float>();
+    for (int64_t d = 0; d < mean.size(1); ++d) {
+      m[d] = std::tanh(m[d]);
+      l[d] = std::clamp(p[d], static_cast<float>(kLogStdMin), static_cast<float>(kLogStdMax));
+    }
+    return DiagGaussian{mean, ls};
+  }
   torch::Tensor mean = torch::tanh(mean_net_->forward(obs));                          // (B, act_dim)
   torch::Tensor ls = torch::clamp(log_std, kLogStdMin, kLogStdMax).expand_as(mean);  // (B, act_dim)
   return DiagGaussian{mean, ls};
@@ -39,7 +61,15 @@ DiagGaussian GaussianPolicyImpl::forward(const torch::Tensor& obs) {
 
 torch::Tensor GaussianPolicyImpl::Act(const torch::Tensor& obs, bool deterministic, at::Generator& gen) {
   const DiagGaussian dist = forward(obs);
-  return deterministic ? dist.mean : dist.Sample(gen);
+  if (deterministic) return dist.mean;
+  if (!IsRowInference(obs)) return dist.Sample(gen);
+  // The same draw as Sample (one randn of the mean's shape from gen), combined by a loop.
+  torch::Tensor a = at::randn(dist.mean.sizes(), gen, dist.mean.options());  // (1, act_dim)
+  float* ap = a.data_ptr<float>();
+  const float* m = dist.mean.data_ptr<float>();
+  const float* l = dist.log_std.data_ptr<float>();
+  for (int64_t d = 0; d < a.size(1); ++d) ap[d] = m[d] + std::exp(l[d]) * ap[d];
+  return a;
 }
 
 SquashedGaussianPolicyImpl::SquashedGaussianPolicyImpl(const PolicyOptions& options) : options_(options) {

@@ -74,3 +74,30 @@ TEST(InputGradTest, RejectsANetWithoutScalarOutput) {
 
 }  // namespace
 }  // namespace vild::nn
+
+namespace vild::nn {
+namespace {
+
+// One row without autograd takes the plain-loop path; two rows take LibTorch's. Both must give the same net.
+TEST(RowInferenceTest, OneRowEqualsLibTorchsBatchedForwardTo1e6ForTanhReluAndTrunks) {
+  torch::manual_seed(3);
+  for (const Activation act : {Activation::kTanh, Activation::kRelu}) {
+    for (const int64_t out : {int64_t{6}, int64_t{0}}) {
+      Mlp net(MlpOptions{17, out, {100, 100}, act, out > 0 ? 0.1 : 1.0});
+      const torch::Tensor x = torch::randn({1, 17});  // (1, 17)
+      torch::NoGradGuard no_grad;
+      const torch::Tensor row = out > 0 ? net->forward(x) : net->Features(x);                       // (1, W)
+      const torch::Tensor two = out > 0 ? net->forward(x.repeat({2, 1})) : net->Features(x.repeat({2, 1}));  // (2, W)
+      ASSERT_EQ(row.sizes(), two.slice(0, 0, 1).sizes());
+      EXPECT_LT((row - two.slice(0, 0, 1)).abs().max().item<double>(), 1e-6) << "out " << out;
+    }
+  }
+}
+
+TEST(RowInferenceTest, OneRowWithAutogradStillBuildsTheGraph) {
+  Mlp net(MlpOptions{3, 2, {8}, Activation::kTanh, 0.1});
+  EXPECT_TRUE(net->forward(torch::randn({1, 3})).requires_grad());
+}
+
+}  // namespace
+}  // namespace vild::nn
