@@ -78,14 +78,12 @@ MlpImpl::MlpImpl(const MlpOptions& options) : options_(options) {
   if (options.output_scale != 1.0) ScaleOutputLayer(output_, options.output_scale);
 }
 
-namespace {
-
-// Rollouts and evaluations push one row at a time through these 100-unit nets, where LibTorch's per-op
-// overhead (a few µs per op, ~7 ops) is most of the cost; such rows take plain loops instead.
 bool IsRowInference(const torch::Tensor& x) {
   return !torch::GradMode::is_enabled() && x.dim() == 2 && x.size(0) == 1 && x.scalar_type() == torch::kFloat32 &&
          x.is_contiguous() && x.device().is_cpu();
 }
+
+namespace {
 
 bool IsPlainLinear(const torch::nn::LinearImpl& layer) {
   const torch::Tensor &w = layer.weight, &b = layer.bias;

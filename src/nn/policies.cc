@@ -32,15 +32,9 @@ GaussianPolicyImpl::GaussianPolicyImpl(const PolicyOptions& options) : options_(
   log_std = register_parameter("log_std", torch::full({1, options.act_dim}, options.log_std_init));
 }
 
-namespace {
-// One row without autograd (a rollout or evaluation step): the element-wise part as plain loops, since each
-// LibTorch op on a (1, act_dim) tensor costs more than the arithmetic.
-bool IsRowInference(const torch::Tensor& obs) {
-  return !torch::GradMode::is_enabled() && obs.dim() == 2 && obs.size(0) == 1 && obs.scalar_type() == torch::kFloat32;
-}
-}  // namespace
-
 DiagGaussian GaussianPolicyImpl::forward(const torch::Tensor& obs) {
+  // A rollout or evaluation row: the element-wise part as plain loops, each LibTorch op on (1, act_dim) costing
+  // more than its arithmetic.
   if (IsRowInference(obs)) {
     torch::Tensor mean = mean_net_->forward(obs).contiguous();  // (1, act_dim), tanh applied in place
     torch::Tensor ls = torch::empty_like(mean);                 // (1, act_dim)

@@ -94,6 +94,17 @@ TEST(RowInferenceTest, OneRowEqualsLibTorchsBatchedForwardTo1e6ForTanhReluAndTru
   }
 }
 
+TEST(RowInferenceTest, PredicateAcceptsOnlyOneContiguousFloatRowWithoutGrad) {
+  const torch::Tensor row = torch::randn({1, 5});  // (1, 5)
+  EXPECT_FALSE(IsRowInference(row)) << "autograd on";
+  torch::NoGradGuard no_grad;
+  EXPECT_TRUE(IsRowInference(row));
+  EXPECT_FALSE(IsRowInference(torch::randn({2, 5}))) << "2 rows";
+  EXPECT_FALSE(IsRowInference(torch::randn({5}))) << "1-d";
+  EXPECT_FALSE(IsRowInference(row.to(torch::kFloat64))) << "float64";
+  EXPECT_FALSE(IsRowInference(torch::randn({5, 2}).t().slice(0, 0, 1))) << "strided row";
+}
+
 TEST(RowInferenceTest, OneRowWithAutogradStillBuildsTheGraph) {
   Mlp net(MlpOptions{3, 2, {8}, Activation::kTanh, 0.1});
   EXPECT_TRUE(net->forward(torch::randn({1, 3})).requires_grad());

@@ -20,6 +20,11 @@ Activation ParseActivation(const std::string& name);
 // 8192 elements use torch::tanh. Differentiable twice (TRPO's Fisher-vector products).
 torch::Tensor Tanh(const torch::Tensor& x);
 
+// True for one contiguous float32 CPU row (1, n) with autograd off: a rollout or evaluation step, where
+// LibTorch's per-op overhead (a few µs per op) outweighs the arithmetic of these 100-unit nets, so the MLP and
+// the Gaussian policy compute it with plain loops instead (same values to 1e-6).
+bool IsRowInference(const torch::Tensor& x);
+
 struct MlpOptions {
   int64_t in = 0;
   int64_t out = 0;  // 0: no output layer (a trunk for networks with several heads)
