@@ -158,7 +158,7 @@ rl::Metrics VildHooks::AfterIterate() {
   return m;
 }
 
-void VildHooks::OnEvaluate(int64_t steps, const rl::EvalResult&) {
+void VildHooks::OnEvaluate(int64_t steps) {
   report_ = MakeQualityReport(vild_, demos_, steps);
   if (!out_dir_.empty()) {
     WriteTextAtomically(out_dir_ + "/demonstrator_quality.json", QualityJson(report_, demos_));

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <sstream>
 #include <stdexcept>
 
 #include <nlohmann/json.hpp>
@@ -280,14 +281,18 @@ void SavePolicyFile(const Agent& agent, const std::string& path) {
   if (std::rename(tmp.c_str(), path.c_str()) != 0) throw std::runtime_error("cannot move " + tmp + " to " + path);
 }
 
-std::unique_ptr<PolicyRunner> LoadPolicyFile(const std::string& path, const EnvSpec& spec) {
-  if (!std::ifstream(path)) throw std::invalid_argument("policy file " + path + " does not exist or is unreadable");
-  torch::serialize::InputArchive archive;
-  try {
-    archive.load_from(path);
-  } catch (const c10::Error& e) {
-    throw std::invalid_argument("policy file " + path + " is not a vild policy archive: " + e.what_without_backtrace());
-  }
+std::string SerializePolicy(const Agent& agent) {
+  torch::serialize::OutputArchive archive;
+  agent.SavePolicy(archive);
+  std::ostringstream out(std::ios::binary);
+  archive.save_to(out);
+  return out.str();
+}
+
+namespace {
+
+std::unique_ptr<PolicyRunner> RunnerFromArchive(torch::serialize::InputArchive& archive, const EnvSpec& spec,
+                                                const std::string& path) {
   c10::IValue meta_value;
   if (!archive.try_read("meta", meta_value) || !meta_value.isString()) {
     throw std::invalid_argument("policy file " + path + " has no 'meta' entry");
@@ -312,6 +317,30 @@ std::unique_ptr<PolicyRunner> LoadPolicyFile(const std::string& path, const EnvS
   nn::GaussianPolicy p(o);
   p->load(policy);
   return std::make_unique<GaussianRunner>(p, spec);
+}
+
+// `source` is a file name or a std::istream, as InputArchive::load_from takes them.
+template <typename Source>
+std::unique_ptr<PolicyRunner> LoadRunner(Source& source, const EnvSpec& spec, const std::string& what) {
+  torch::serialize::InputArchive archive;
+  try {
+    archive.load_from(source);
+  } catch (const c10::Error& e) {
+    throw std::invalid_argument("policy file " + what + " is not a vild policy archive: " + e.what_without_backtrace());
+  }
+  return RunnerFromArchive(archive, spec, what);
+}
+
+}  // namespace
+
+std::unique_ptr<PolicyRunner> LoadPolicyFile(const std::string& path, const EnvSpec& spec) {
+  if (!std::ifstream(path)) throw std::invalid_argument("policy file " + path + " does not exist or is unreadable");
+  return LoadRunner(path, spec, path);
+}
+
+std::unique_ptr<PolicyRunner> PolicyFromBytes(const std::string& bytes, const EnvSpec& spec, const std::string& what) {
+  std::istringstream in(bytes, std::ios::binary);
+  return LoadRunner(in, spec, what);
 }
 
 void WriteEnvState(torch::serialize::OutputArchive& archive, const std::string& key, const EnvState& state) {

@@ -86,29 +86,66 @@ void Trainer::set_hooks(TrainerHooks* hooks) {
   }
 }
 
-void Trainer::Evaluate() {
-  const EvalResult e = EvaluateGreedy([this](const double* o, double* a) { agent_->ActGreedy(o, a); }, *eval_env_,
-                                      config_.eval_episodes);
-  last_eval_ = {{"eval/mean_reward", e.mean_return}, {"eval/std_error", e.std_error},
-                {"eval/mean_ep_length", e.mean_length}};
-  evals_.emplace_back(steps_, e.mean_return);
-  if (hooks_ != nullptr) hooks_->OnEvaluate(steps_, e);
-  if (e.mean_return > best_eval_) {
-    best_eval_ = e.mean_return;
-    if (!config_.out_dir.empty()) SavePolicyFile(*agent_, config_.out_dir + "/best_model.pt");
+void Trainer::StartEvaluation(const Metrics& train) {
+  FinishEvaluation();
+  if (hooks_ != nullptr) hooks_->OnEvaluate(steps_);
+  PendingEval p;
+  p.steps = steps_;
+  p.row = MakeRow(train);
+  p.policy = SerializePolicy(*agent_);
+  std::shared_ptr<PolicyRunner> runner = PolicyFromBytes(p.policy, eval_env_->spec(), "snapshot");
+  auto evaluate = [runner, env = eval_env_.get(), episodes = config_.eval_episodes] {
+    return EvaluateGreedy([&runner](const double* o, double* a) { runner->ActGreedy(o, a); }, *env, episodes);
+  };
+  if (config_.eval_async) {
+    p.result = std::async(std::launch::async, evaluate);  // the eval env is touched by nobody else until Finish
+  } else {
+    std::promise<EvalResult> done;
+    done.set_value(evaluate());
+    p.result = done.get_future();
   }
+  pending_ = std::move(p);
 }
 
-void Trainer::WriteRow(const Metrics& train) {
-  std::map<std::string, double> row = {{"time/total_timesteps", double(steps_)},
-                                       {"time/iterations", double(iterations_)},
-                                       {"time/episodes", double(episodes_)},
-                                       {"time/fps", elapsed_s_ > 0 ? steps_ / elapsed_s_ : 0.0},
-                                       {"time/time_elapsed", elapsed_s_},
-                                       {"rollout/ep_rew_mean", Mean(recent_returns_)},
-                                       {"rollout/ep_len_mean", Mean(recent_lengths_)}};
+void Trainer::FinishEvaluation() {
+  if (!pending_) return;
+  PendingEval p = std::move(*pending_);
+  pending_.reset();
+  const EvalResult e = p.result.get();
+  last_eval_ = {{"eval/mean_reward", e.mean_return}, {"eval/std_error", e.std_error},
+                {"eval/mean_ep_length", e.mean_length}};
+  evals_.emplace_back(p.steps, e.mean_return);
+  if (e.mean_return > best_eval_) {
+    best_eval_ = e.mean_return;
+    if (!config_.out_dir.empty()) {
+      const std::string path = config_.out_dir + "/best_model.pt", tmp = path + ".tmp";
+      {
+        std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+        if (!out.write(p.policy.data(), static_cast<std::streamsize>(p.policy.size())) || !out.flush()) {
+          throw std::runtime_error("cannot write " + tmp);
+        }
+      }
+      fs::rename(tmp, path);
+    }
+  }
+  for (const auto& kv : last_eval_) p.row[kv.first] = kv.second;
+  WriteRow(std::move(p.row));
+}
+
+Trainer::Row Trainer::MakeRow(const Metrics& train) const {
+  Row row = {{"time/total_timesteps", double(steps_)},
+             {"time/iterations", double(iterations_)},
+             {"time/episodes", double(episodes_)},
+             {"time/fps", elapsed_s_ > 0 ? steps_ / elapsed_s_ : 0.0},
+             {"time/time_elapsed", elapsed_s_},
+             {"rollout/ep_rew_mean", Mean(recent_returns_)},
+             {"rollout/ep_len_mean", Mean(recent_lengths_)}};
   for (const auto& kv : last_eval_) row[kv.first] = kv.second;
   for (const auto& kv : train) row[kv.first] = kv.second;
+  return row;
+}
+
+void Trainer::WriteRow(Row row) {
   if (!config_.out_dir.empty()) {
     std::string line;
     for (size_t i = 0; i < csv_keys_.size(); ++i) {
@@ -118,8 +155,8 @@ void Trainer::WriteRow(const Metrics& train) {
     AppendLine(config_.out_dir + "/progress.csv", line);
   }
   if (progress_) {
-    ProgressInfo p{steps_, config_.total_steps, row["time/fps"], elapsed_s_,
-                   evals_.empty() ? 0.0 : evals_.back().second, !evals_.empty()};
+    ProgressInfo p{static_cast<int64_t>(row["time/total_timesteps"]), config_.total_steps, row["time/fps"],
+                   row["time/time_elapsed"], evals_.empty() ? 0.0 : evals_.back().second, !evals_.empty()};
     progress_(p);
   }
 }
@@ -153,9 +190,8 @@ void Trainer::Run(bool resume) {
   };
   while (steps_ < config_.total_steps) {
     if (steps_ >= next_eval_) {  // before this step's update, so step 0 evaluates the untrained policy
-      Evaluate();
       elapsed_s_ = elapsed_before + std::chrono::duration<double>(Clock::now() - start).count();
-      WriteRow(with_hooks());
+      StartEvaluation(with_hooks());
       while (next_eval_ <= steps_) next_eval_ += config_.eval_every;
     }
     if (hooks_ != nullptr) hooks_->BeforeIterate(steps_);
@@ -179,15 +215,16 @@ void Trainer::Run(bool resume) {
       }
     }
     if (!dir.empty() && config_.checkpoint_every > 0 && steps_ >= next_checkpoint_ && steps_ < config_.total_steps) {
+      FinishEvaluation();  // the checkpoint holds every evaluation up to its step, and the eval env is idle
       SaveCheckpoint(dir + "/checkpoint.pt");
       while (next_checkpoint_ <= steps_) next_checkpoint_ += config_.checkpoint_every;
     }
   }
   if (steps_ >= next_eval_) {  // the final policy, when it falls on the schedule (eval_every divides steps)
-    Evaluate();
-    WriteRow(with_hooks());
+    StartEvaluation(with_hooks());
     while (next_eval_ <= steps_) next_eval_ += config_.eval_every;
   }
+  FinishEvaluation();
   if (!dir.empty()) {
     SaveCheckpoint(dir + "/checkpoint.pt");
     SavePolicyFile(*agent_, dir + "/policy.pt");

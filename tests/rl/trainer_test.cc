@@ -4,6 +4,8 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <sstream>
 
 #include <gtest/gtest.h>
 
@@ -21,8 +23,9 @@ std::string TempDir(const std::string& name) {
   return p.string();
 }
 
-TrainerConfig Config(int64_t steps, const std::string& dir) {
+TrainerConfig Config(int64_t steps, const std::string& dir, bool eval_async) {
   TrainerConfig c;
+  c.eval_async = eval_async;
   c.total_steps = steps;
   c.eval_every = 1000;
   c.eval_episodes = 3;
@@ -31,13 +34,14 @@ TrainerConfig Config(int64_t steps, const std::string& dir) {
   return c;
 }
 
-std::unique_ptr<Trainer> MakeTrainer(const std::string& algo, int64_t steps, const std::string& dir) {
+std::unique_ptr<Trainer> MakeTrainer(const std::string& algo, int64_t steps, const std::string& dir,
+                                     bool eval_async = true) {
   AgentConfigs configs;
   configs.sac.random_steps = 200;
   configs.sac.update_after = 100;
   configs.sac.batch_size = 32;
   auto agent = MakeAgent(algo, std::make_unique<PointEnv>(), configs, 42);
-  return std::make_unique<Trainer>(Config(steps, dir), std::move(agent), std::make_unique<PointEnv>(), 42);
+  return std::make_unique<Trainer>(Config(steps, dir, eval_async), std::move(agent), std::make_unique<PointEnv>(), 42);
 }
 
 std::vector<double> PolicyOutputs(Agent& agent) {
@@ -79,6 +83,51 @@ TEST_P(ResumeTest, TwoThousandPlusResumeEqualsFourThousandStraight) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Algos, ResumeTest, testing::Values("trpo", "ppo", "sac"));
+
+// progress.csv without its wall-clock columns (time/fps, time/time_elapsed: the 4th and 5th).
+std::vector<std::string> RowsWithoutTimes(const std::string& dir) {
+  std::ifstream in(dir + "/progress.csv");
+  std::vector<std::string> rows;
+  std::string line;
+  while (std::getline(in, line)) {
+    std::vector<std::string> cells;
+    std::stringstream s(line);
+    for (std::string c; std::getline(s, c, ',');) cells.push_back(c);
+    if (cells.size() > 5) cells.erase(cells.begin() + 3, cells.begin() + 5);
+    std::string kept;
+    for (const std::string& c : cells) kept += c + ",";
+    rows.push_back(kept);
+  }
+  return rows;
+}
+
+class AsyncEvalTest : public testing::TestWithParam<std::string> {};
+
+// The second-thread evaluation of a policy snapshot logs exactly what evaluating in line does: same returns at
+// the same steps, same rows, same best model, while the agent trains on during the evaluation.
+TEST_P(AsyncEvalTest, SnapshotEvaluationOnASecondThreadEqualsInLineEvaluation) {
+  const std::string algo = GetParam();
+  const std::string sync_dir = TempDir(algo + "_sync"), async_dir = TempDir(algo + "_async");
+  auto in_line = MakeTrainer(algo, 3000, sync_dir, /*eval_async=*/false);
+  in_line->Run();
+  auto async = MakeTrainer(algo, 3000, async_dir, /*eval_async=*/true);
+  async->Run();
+  ASSERT_EQ(in_line->eval_history().size(), 4u);  // steps 0, 1000, 2000, 3000
+  EXPECT_EQ(async->eval_history(), in_line->eval_history());
+  EXPECT_EQ(async->best_eval_return(), in_line->best_eval_return());
+  const std::vector<std::string> rows = RowsWithoutTimes(sync_dir);
+  EXPECT_EQ(rows.size(), 5u);  // header + 4 evaluation rows
+  EXPECT_EQ(RowsWithoutTimes(async_dir), rows);
+  auto bytes = [](const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  EXPECT_EQ(bytes(async_dir + "/best_model.pt"), bytes(sync_dir + "/best_model.pt"));
+  fs::remove_all(sync_dir);
+  fs::remove_all(async_dir);
+}
+
+INSTANTIATE_TEST_SUITE_P(Algos, AsyncEvalTest, testing::Values("trpo", "sac"));
 
 TEST(TrainerTest, WritesSb3StyleFilesAndEvaluatesAtStepZero) {
   const std::string dir = TempDir("files");

@@ -38,7 +38,7 @@ class VildHooks final : public rl::TrainerHooks {
   void BeforeIterate(int64_t steps) override { steps_ = steps; }
   rl::Metrics AfterIterate() override;
   std::vector<std::string> MetricKeys() const override;
-  void OnEvaluate(int64_t steps, const rl::EvalResult& result) override;
+  void OnEvaluate(int64_t steps) override;
   void Save(torch::serialize::OutputArchive& archive) const override;
   void Load(torch::serialize::InputArchive& archive) override;
   void OnResume(int64_t steps) override;

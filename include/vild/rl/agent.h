@@ -62,6 +62,10 @@ class PolicyRunner {
 std::unique_ptr<PolicyRunner> LoadPolicyFile(const std::string& path, const EnvSpec& spec);
 // Writes agent.SavePolicy to `path` atomically (temporary file, then rename).
 void SavePolicyFile(const Agent& agent, const std::string& path);
+// The bytes SavePolicyFile would write, and a runner made from them: a snapshot of the policy that another
+// thread can evaluate while the agent trains on (`what` names the source in errors).
+std::string SerializePolicy(const Agent& agent);
+std::unique_ptr<PolicyRunner> PolicyFromBytes(const std::string& bytes, const EnvSpec& spec, const std::string& what);
 
 struct AgentConfigs {
   TrpoConfig trpo;

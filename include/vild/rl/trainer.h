@@ -6,7 +6,10 @@
 #include <cstdint>
 #include <deque>
 #include <functional>
+#include <future>
+#include <map>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "vild/rl/agent.h"
@@ -18,6 +21,9 @@ struct TrainerConfig {
   int64_t eval_every = 10000;         // evaluate when the step count crosses a multiple (and at step 0)
   int eval_episodes = 10;             // greedy episodes per evaluation
   int64_t checkpoint_every = 100000;  // write checkpoint.pt when the step count crosses a multiple (0: only at the end)
+  // Evaluate a snapshot of the policy on a second thread while training goes on: the same numbers and rows
+  // (each row is written once its evaluation ends), the protocol's 10 greedy episodes off the critical path.
+  bool eval_async = true;
   std::string out_dir;                // run directory (created); empty: no files
   void Validate() const;
 };
@@ -40,7 +46,8 @@ class TrainerHooks {
   virtual void BeforeIterate(int64_t steps) { (void)steps; }
   virtual Metrics AfterIterate() { return {}; }                   // extra columns of the training row
   virtual std::vector<std::string> MetricKeys() const { return {}; }  // their keys, fixed per run
-  virtual void OnEvaluate(int64_t steps, const EvalResult& result) { (void)steps, (void)result; }
+  // At each evaluation point, on the training thread, before the evaluation's result is known.
+  virtual void OnEvaluate(int64_t steps) { (void)steps; }
   virtual void Save(torch::serialize::OutputArchive& archive) const { (void)archive; }
   virtual void Load(torch::serialize::InputArchive& archive) { (void)archive; }
   // After a resume has loaded the checkpoint taken at `steps`: drop what was logged after it.
@@ -70,8 +77,20 @@ class Trainer {
   void LoadCheckpoint(const std::string& path);
 
  private:
-  void Evaluate();
-  void WriteRow(const Metrics& train);
+  using Row = std::map<std::string, double>;
+  // An evaluation under way: its step's row (eval columns filled when it ends) and the policy it evaluates.
+  struct PendingEval {
+    int64_t steps = 0;
+    Row row;
+    std::string policy;  // serialised snapshot, written as best_model.pt if it wins
+    std::future<EvalResult> result;
+  };
+  // Snapshots the policy and evaluates it (on a second thread with eval_async); the step's row waits for it.
+  void StartEvaluation(const Metrics& train);
+  // Waits for the pending evaluation (if any), then records it and writes its row.
+  void FinishEvaluation();
+  Row MakeRow(const Metrics& train) const;
+  void WriteRow(Row row);
 
   TrainerConfig config_;
   std::unique_ptr<Agent> agent_;
@@ -90,6 +109,7 @@ class Trainer {
   std::vector<std::pair<int64_t, double>> evals_;
   Metrics last_eval_;
   std::vector<std::string> csv_keys_;
+  std::optional<PendingEval> pending_;
 };
 
 }  // namespace vild::rl
