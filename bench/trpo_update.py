@@ -3,9 +3,11 @@
 
 Same networks (17 -> 100 -> 100 -> 6, tanh, state-independent log-std; value 17 -> 100 -> 100 -> 1), the same
 batch size (1000), and the same algorithm as src/rl/trpo.cc: value net 3 epochs of Adam at batch 128, then
-conjugate gradients (10 iterations) on Fisher-vector products by double backprop, step scaled to max_kl, and a
-backtracking line search. Prints the median milliseconds per update.
-Usage: /usr/bin/python3 bench/trpo_update.py [--updates 10] [--threads 1]
+conjugate gradients (10 iterations) on Fisher-vector products, step scaled to max_kl, and a backtracking line
+search. `--fisher analytic` (src/rl/trpo.cc's default, the reference code's Gaussian Fisher J^T diag(1/sigma^2) J / N
++ 2 on the log-std, with J v by the double-backward trick) or `double-backprop` (Hessian of the mean KL, the graph
+rebuilt per product as Python TRPO code usually does). Prints the median milliseconds per update.
+Usage: /usr/bin/python3 bench/trpo_update.py [--updates 10] [--threads 1] [--fisher analytic|double-backprop]
 """
 import argparse
 import math
@@ -24,7 +26,7 @@ def flat_grad(y, params, **kw):
     return torch.cat([g.reshape(-1) for g in torch.autograd.grad(y, params, **kw)])
 
 
-def update(policy, value, value_opt, obs, act, adv, returns, max_kl=0.01, damping=0.1):
+def update(policy, value, value_opt, obs, act, adv, returns, fisher, max_kl=0.01, damping=0.1):
     n = obs.shape[0]
     for _ in range(3):  # value net first
         perm = torch.randperm(n)
@@ -44,11 +46,31 @@ def update(policy, value, value_opt, obs, act, adv, returns, max_kl=0.01, dampin
         ent = (s + 0.5 + 0.5 * math.log(2 * math.pi)).sum(-1).mean()
         return (torch.exp(log_prob(m, s, act) - lp_old) * adv).mean() + 1e-4 * ent
 
-    def fvp(v):
+    def fvp_double_backprop(v):
         m, s = policy(obs)
         k = kl(m.detach(), s.detach(), m, s).mean()
         g = flat_grad(k, params, create_graph=True, retain_graph=True)
         return flat_grad((g * v).sum(), params) + damping * v
+
+    # Analytic: one forward pass for all products; J v by the double-backward trick, then J^T (w) by backprop.
+    mean, log_std = policy(obs)
+    mean_params = [q for q in params if q is not policy.log_std]
+    weight = torch.exp(-2 * log_std).detach() / n
+    u = torch.zeros_like(mean, requires_grad=True)
+    jt_u = torch.autograd.grad(mean, mean_params, u, create_graph=True)
+
+    def fvp_analytic(v):
+        pieces, offset = [], 0
+        for q in params:
+            pieces.append(v[offset:offset + q.numel()].view_as(q))
+            offset += q.numel()
+        v_mean = [pc for pc, q in zip(pieces, params) if q is not policy.log_std]
+        jv = torch.autograd.grad(jt_u, u, v_mean, retain_graph=True)[0]
+        jt_w = iter(torch.autograd.grad(mean, mean_params, jv * weight, retain_graph=True))
+        out = [2 * pc if q is policy.log_std else next(jt_w) for pc, q in zip(pieces, params)]
+        return torch.cat([o.reshape(-1) for o in out]) + damping * v
+
+    fvp = fvp_analytic if fisher == "analytic" else fvp_double_backprop
 
     loss = surrogate()
     g = flat_grad(loss, params)
@@ -89,6 +111,7 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--updates", type=int, default=10)
     ap.add_argument("--threads", type=int, default=1)
+    ap.add_argument("--fisher", choices=["analytic", "double-backprop"], default="analytic")
     args = ap.parse_args()
     torch.set_num_threads(args.threads)
     torch.manual_seed(0)
@@ -96,8 +119,9 @@ def main():
     policy, value = GaussianPolicy(obs_dim, act_dim), mlp(obs_dim, 1, nn.Tanh)
     value_opt = torch.optim.Adam(value.parameters(), lr=3e-4)
     data = random_batches(policy, args.updates + 1, n, obs_dim)
-    ms = median_ms(lambda i: update(policy, value, value_opt, *data[i]), args.updates)
-    print(f"python pytorch {torch.__version__} TRPO update (batch {n}, {args.threads} thread): "
+    ms = median_ms(lambda i: update(policy, value, value_opt, *data[i], args.fisher), args.updates)
+    print(f"python pytorch {torch.__version__} TRPO update (batch {n}, {args.threads} thread, "
+          f"{args.fisher} Fisher): "
           f"median {ms:.2f} ms over {args.updates} updates")
 
 

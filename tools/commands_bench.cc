@@ -233,12 +233,12 @@ void BenchOnPolicy(const char* name, const Config& config, const BenchRlArgs& ar
     steps.push_back(static_cast<double>(batch.size()));
   }
   const double total = Median(physics) + Median(inference) + Median(update);
-  std::printf("%-5s HalfCheetah-v2  batch %5.0f steps  physics %7.2f ms  inference %7.2f ms  update %7.2f ms  "
+  std::printf("%-7s HalfCheetah-v2  batch %5.0f steps  physics %7.2f ms  inference %7.2f ms  update %7.2f ms  "
               "=> %6.1f ms/iteration, %6.0f env steps/s, 5M steps in %.1f min\n",
               name, Median(steps), Median(physics), Median(inference), Median(update), total,
               1e3 * Median(steps) / total, 5e6 / (1e3 * Median(steps) / total) / 60.0);
   if (!per_epoch.empty()) {  // compare with bench/ppo_update.py, which times whole epochs
-    std::printf("%-5s update per epoch (incl. its share of GAE): %.3f ms\n", name, Median(per_epoch));
+    std::printf("%-7s update per epoch (incl. its share of GAE): %.3f ms\n", name, Median(per_epoch));
   }
 }
 
@@ -271,7 +271,7 @@ void BenchSac(const BenchRlArgs& args) {
     act_us.push_back(1e6 * Seconds(t2, t3));
   }
   const double per_step = Median(sample_ms) + Median(update_ms) + 1e-3 * Median(act_us);
-  std::printf("sac   Humanoid-v2     batch 256  sample %6.3f ms  update %7.2f ms  act %6.1f us  "
+  std::printf("sac     Humanoid-v2     batch 256  sample %6.3f ms  update %7.2f ms  act %6.1f us  "
               "=> %6.2f ms of learning per env step, 1M steps in %.2f h (+ physics)\n",
               Median(sample_ms), Median(update_ms), Median(act_us), per_step, per_step * 1e6 / 3.6e6);
 }
@@ -281,6 +281,9 @@ void RunBenchRl(const BenchRlArgs& args) {
   std::printf("vild bench rl: medians over %d iterations / %d SAC updates, %d LibTorch thread(s)\n",
               args.iterations, args.sac_updates, args.threads);
   BenchOnPolicy<rl::Trpo>("trpo", rl::TrpoConfig{}, args);
+  rl::TrpoConfig double_backprop;  // the other Fisher-vector product, for comparison (bench/trpo_update.py's)
+  double_backprop.fisher = "double-backprop";
+  BenchOnPolicy<rl::Trpo>("trpo/db", double_backprop, args);
   BenchOnPolicy<rl::Ppo>("ppo", rl::PpoConfig{}, args);
   BenchSac(args);
 }

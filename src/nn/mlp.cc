@@ -171,6 +171,31 @@ MlpImpl::OutputAndInputGrad MlpImpl::ForwardWithInputGrad(torch::Tensor x) {
   return r;
 }
 
+MlpImpl::OutputAndTangent MlpImpl::ForwardWithTangent(const torch::Tensor& x, const std::vector<torch::Tensor>& dtheta) {
+  const size_t layers = hidden_->size() + (output_ ? 1 : 0);
+  if (dtheta.size() != 2 * layers) {
+    throw std::invalid_argument("Mlp::ForwardWithTangent: expected " + std::to_string(2 * layers) +
+                                " tangents (weight and bias per layer), got " + std::to_string(dtheta.size()));
+  }
+  torch::NoGradGuard no_grad;
+  const bool tanh = options_.activation == Activation::kTanh;
+  torch::Tensor h = x, dh;  // (B, width); dh undefined: the input does not move
+  auto linear = [&](const torch::nn::LinearImpl& l, size_t i, torch::Tensor& z, torch::Tensor& dz) {
+    z = torch::addmm(l.bias, h, l.weight.t());                  // (B, out_l)
+    dz = torch::addmm(dtheta[2 * i + 1], h, dtheta[2 * i].t());  // dW h + db: (B, out_l)
+    if (dh.defined()) dz.addmm_(dh, l.weight.t());               // + W dh
+  };
+  torch::Tensor z, dz;
+  for (size_t i = 0; i < hidden_->size(); ++i) {
+    linear(*hidden_[i]->as<torch::nn::Linear>(), i, z, dz);
+    h = tanh ? Tanh(z) : torch::relu(z);
+    dh = tanh ? (1 - h * h) * dz : (z > 0).to(z.scalar_type()) * dz;
+  }
+  if (!output_) return {h, dh.defined() ? dh : torch::zeros_like(h)};
+  linear(*output_, hidden_->size(), z, dz);
+  return {z, dz};
+}
+
 torch::Tensor MlpImpl::forward(torch::Tensor x) {
   if (IsRowInference(x)) {
     torch::Tensor y = RowForward(hidden_, output_ ? output_.get() : nullptr, options_.activation, x);

@@ -25,6 +25,8 @@ void TrpoConfig::Validate() const {
   Require("trpo", value_batch >= 1, "value_batch", value_batch, ">= 1");
   Require("trpo", !hidden.empty(), "hidden", hidden.size(), "a non-empty list of layer widths");
   nn::ParseActivation(activation);
+  Require("trpo", fisher == "analytic" || fisher == "double-backprop", "fisher", fisher,
+          "'analytic' or 'double-backprop'");
 }
 
 torch::Tensor ConjugateGradient(const std::function<torch::Tensor(const torch::Tensor&)>& Av, const torch::Tensor& b,
@@ -76,16 +78,49 @@ double Trpo::UpdateValue(const torch::Tensor& obs, const torch::Tensor& returns)
   return batches ? loss_sum / batches : 0.0;
 }
 
-torch::Tensor Trpo::FisherVectorProduct(const torch::Tensor& obs, const torch::Tensor& v) {
+std::function<torch::Tensor(const torch::Tensor&)> Trpo::FisherOperator(const torch::Tensor& obs) {
   const std::vector<torch::Tensor> params = policy_->parameters();
-  const nn::DiagGaussian dist = policy_->forward(obs);
-  const nn::DiagGaussian fixed{dist.mean.detach(), dist.log_std.detach()};
-  const torch::Tensor kl = fixed.KlTo(dist).mean();  // KL(pi_old || pi_theta), zero at theta = theta_old
-  const std::vector<torch::Tensor> grads = torch::autograd::grad({kl}, params, {}, /*retain_graph=*/true,
-                                                                 /*create_graph=*/true);
-  const torch::Tensor grad_v = (nn::FlatGrad(grads) * v).sum();  // (grad KL) . v
-  const std::vector<torch::Tensor> hv = torch::autograd::grad({grad_v}, params);
-  return nn::FlatGrad(hv).detach() + config_.damping * v;
+  const double damping = config_.damping;
+  const nn::DiagGaussian dist = policy_->forward(obs);  // with graph
+  if (config_.fisher == "double-backprop") {
+    const nn::DiagGaussian fixed{dist.mean.detach(), dist.log_std.detach()};
+    const torch::Tensor kl = fixed.KlTo(dist).mean();  // KL(pi_old || pi_theta), zero at theta = theta_old
+    const torch::Tensor grad_kl = nn::FlatGrad(torch::autograd::grad({kl}, params, {}, /*retain_graph=*/true,
+                                                                     /*create_graph=*/true));  // (P)
+    return [params, grad_kl, damping](const torch::Tensor& v) {
+      const std::vector<torch::Tensor> hv = torch::autograd::grad({(grad_kl * v).sum()}, params, {}, /*retain_graph=*/true);
+      return nn::FlatGrad(hv).detach() + damping * v;
+    };
+  }
+  // Analytic: F = J^T diag(1/sigma^2) J / N on the mean's parameters, 2 I on the log-std, no cross terms.
+  nn::Mlp net = policy_->mean_net();
+  const std::vector<torch::Tensor> net_params = net->parameters();
+  std::vector<int64_t> net_index(params.size(), -1);  // params[i] is net_params[net_index[i]], or log_std (-1)
+  for (size_t i = 0; i < params.size(); ++i) {
+    for (size_t j = 0; j < net_params.size(); ++j) {
+      if (params[i].is_same(net_params[j])) net_index[i] = static_cast<int64_t>(j);
+    }
+  }
+  const torch::Tensor mean = dist.mean;                                          // (N, act_dim), with graph
+  const torch::Tensor inv_var = torch::exp(-2.0 * dist.log_std).detach();        // (N, act_dim)
+  const torch::Tensor slope = (1 - mean.detach().pow(2)) * inv_var / double(obs.size(0));  // tanh' / (sigma^2 N)
+  return [=](const torch::Tensor& v) mutable {  // mutable: net is a non-const handle
+    std::vector<torch::Tensor> dtheta(net_params.size());
+    std::vector<torch::Tensor> pieces(params.size());
+    int64_t offset = 0;
+    for (size_t i = 0; i < params.size(); ++i) {
+      pieces[i] = v.slice(0, offset, offset + params[i].numel()).view(params[i].sizes());
+      offset += params[i].numel();
+      if (net_index[i] >= 0) dtheta[static_cast<size_t>(net_index[i])] = pieces[i];
+    }
+    const torch::Tensor w = net->ForwardWithTangent(obs, dtheta).tangent * slope;  // diag(1/sigma^2) J v / N: (N, act_dim)
+    const std::vector<torch::Tensor> jt_w = torch::autograd::grad({mean}, net_params, {w}, /*retain_graph=*/true);
+    std::vector<torch::Tensor> fv(params.size());
+    for (size_t i = 0; i < params.size(); ++i) {
+      fv[i] = net_index[i] >= 0 ? jt_w[static_cast<size_t>(net_index[i])] : 2.0 * pieces[i];
+    }
+    return nn::FlatGrad(fv).detach() + damping * v;
+  };
 }
 
 TrpoMetrics Trpo::Update(const OnPolicyBatch& batch) {
@@ -121,10 +156,9 @@ TrpoMetrics Trpo::Update(const OnPolicyBatch& batch) {
   m.surrogate_before = loss.item<double>();
   const torch::Tensor g = nn::FlatGrad(torch::autograd::grad({loss}, params));  // (P)
 
-  const torch::Tensor step_dir =
-      ConjugateGradient([&](const torch::Tensor& v) { return FisherVectorProduct(obs, v); }, g, config_.cg_iterations,
-                        config_.cg_residual_tol);                                       // (P) ~ F^{-1} g
-  const double shs = 0.5 * step_dir.dot(FisherVectorProduct(obs, step_dir)).item<double>();
+  const auto fisher = FisherOperator(obs);
+  const torch::Tensor step_dir = ConjugateGradient(fisher, g, config_.cg_iterations, config_.cg_residual_tol);  // (P) ~ F^{-1} g
+  const double shs = 0.5 * step_dir.dot(fisher(step_dir)).item<double>();
   const torch::Tensor full_step = step_dir * std::sqrt(config_.max_kl / std::max(shs, 1e-12));  // (P)
   const double expected_full = g.dot(full_step).item<double>();
 

@@ -25,11 +25,14 @@ TEST(ConjugateGradientTest, Solves3x3SpdSystemTo1e6) {
 
 // The Fisher of a Gaussian policy, built explicitly: mean parameters get (1/N) sum_i J_i^T diag(1/sigma^2) J_i
 // (J_i the Jacobian of the mean at sample i), each log-std entry gets 2, cross terms vanish.
-TEST(TrpoTest, FisherVectorProductMatchesExplicitFisherOnTinyNetTo1e5) {
+class FisherTest : public testing::TestWithParam<std::string> {};
+
+TEST_P(FisherTest, FisherVectorProductMatchesExplicitFisherOnTinyNetTo1e5) {
   const EnvSpec spec = PointEnv::MakeSpec();
   TrpoConfig cfg;
   cfg.hidden = {3};
   cfg.damping = 0.1;
+  cfg.fisher = GetParam();
   Trpo trpo(spec, cfg, 1);
   {
     torch::NoGradGuard g;
@@ -59,6 +62,27 @@ TEST(TrpoTest, FisherVectorProductMatchesExplicitFisherOnTinyNetTo1e5) {
   const torch::Tensor expected = fisher.matmul(v) + cfg.damping * v;
   const torch::Tensor got = trpo.FisherVectorProduct(obs, v);
   EXPECT_LT((got - expected).abs().max().item<double>(), 1e-5 * std::max(1.0, expected.abs().max().item<double>()));
+}
+
+INSTANTIATE_TEST_SUITE_P(Methods, FisherTest, testing::Values("analytic", "double-backprop"));
+
+// On the paper's 2 x 100 tanh policy the forward-mode analytic product equals the Hessian of the mean KL.
+TEST(TrpoTest, AnalyticFisherEqualsDoubleBackpropOnPaperNetTo1e5) {
+  const EnvSpec spec = PointEnv::MakeSpec();
+  TrpoConfig analytic, backprop;
+  backprop.fisher = "double-backprop";
+  Trpo a(spec, analytic, 3), b(spec, backprop, 3);
+  const torch::Tensor obs = torch::randn({64, 2}, a.generator());  // (64, obs_dim)
+  int64_t p_count = 0;
+  for (const auto& p : a.policy()->parameters()) p_count += p.numel();
+  const torch::Tensor v = torch::randn({p_count}, a.generator());  // (P)
+  const auto fa = a.FisherOperator(obs), fb = b.FisherOperator(obs);
+  const torch::Tensor ga = fa(v), gb = fb(v);
+  EXPECT_LT((ga - gb).abs().max().item<double>(), 1e-5 * (1 + gb.abs().max().item<double>()));
+  EXPECT_TRUE(fa(v).equal(ga)) << "the operator is reusable: same v, same product";
+  TrpoConfig bad;
+  bad.fisher = "exact";
+  EXPECT_THROW(bad.Validate(), std::invalid_argument);
 }
 
 OnPolicyBatch Collect(Trpo& trpo, OnPolicyCollector& collector) {

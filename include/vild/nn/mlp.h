@@ -47,6 +47,14 @@ class MlpImpl : public torch::nn::Module {
     torch::Tensor grad;  // (B, in)
   };
   OutputAndInputGrad ForwardWithInputGrad(torch::Tensor x);
+  // Forward-mode derivative along a parameter direction, without autograd: the output (B, out) and J·dtheta
+  // (B, out), `dtheta` one tensor per parameters() entry (hidden weights and biases, then the output layer's).
+  // TRPO's analytic Fisher-vector product needs J v once per conjugate-gradient iteration.
+  struct OutputAndTangent {
+    torch::Tensor out;      // (B, out)
+    torch::Tensor tangent;  // (B, out)
+  };
+  OutputAndTangent ForwardWithTangent(const torch::Tensor& x, const std::vector<torch::Tensor>& dtheta);
   const MlpOptions& options() const { return options_; }
 
  private:

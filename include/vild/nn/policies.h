@@ -39,6 +39,7 @@ class GaussianPolicyImpl : public torch::nn::Module {
   DiagGaussian forward(const torch::Tensor& obs);  // obs (B, obs_dim)
   torch::Tensor Act(const torch::Tensor& obs, bool deterministic, at::Generator& gen);  // (B, act_dim)
   const PolicyOptions& options() const { return options_; }
+  Mlp& mean_net() { return mean_net_; }  // mean = tanh(mean_net(s))
   torch::Tensor log_std;  // (1, act_dim) parameter
 
  private:

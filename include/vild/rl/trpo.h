@@ -35,6 +35,9 @@ struct TrpoConfig {
   std::string activation = "tanh";
   double log_std_init = 0.0;
   bool timeout_as_terminal = false;  // true: time-limit ends do not bootstrap (the reference code)
+  // Fisher-vector products: "analytic" (the reference code's Gaussian Fisher, J^T diag(1/sigma^2) J / N on the
+  // mean's parameters and 2 on each log-std, J v by forward mode) or "double-backprop" (Hessian of the mean KL).
+  std::string fisher = "analytic";
   void Validate() const;             // throws std::invalid_argument naming the field and value
 };
 
@@ -61,8 +64,10 @@ class Trpo {
   // One iteration's update on a collected batch (rewards already replaced by the hook, if any).
   TrpoMetrics Update(const OnPolicyBatch& batch);
 
-  // (F + damping I) v at the current parameters, F the Fisher matrix of the mean KL on `obs` (double backprop).
-  torch::Tensor FisherVectorProduct(const torch::Tensor& obs, const torch::Tensor& v);
+  // v -> (F + damping I) v at the current parameters, F the Fisher matrix of the mean KL on `obs` (config.fisher);
+  // what does not depend on v (the forward pass, for double backprop the KL's gradient graph) is built once.
+  std::function<torch::Tensor(const torch::Tensor&)> FisherOperator(const torch::Tensor& obs);
+  torch::Tensor FisherVectorProduct(const torch::Tensor& obs, const torch::Tensor& v) { return FisherOperator(obs)(v); }
 
   nn::GaussianPolicy& policy() { return policy_; }
   const nn::GaussianPolicy& policy() const { return policy_; }
