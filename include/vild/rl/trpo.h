@@ -1,7 +1,7 @@
 #pragma once
 // TRPO as the VILD reference code runs it (vild_method.md §2.3): value net first (3 epochs of Adam, batch 128,
 // to TD(lambda) targets), then one natural-gradient policy step (conjugate gradients on Fisher-vector
-// products by double backprop, step scaled to the KL radius, backtracking line search).
+// products, analytic or by double backprop, step scaled to the KL radius, backtracking line search).
 
 #include <cstdint>
 #include <functional>
