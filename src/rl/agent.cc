@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "internal.h"
+#include "vild/core/files.h"
 
 namespace vild::rl {
 
@@ -273,13 +274,7 @@ std::unique_ptr<Agent> MakeAgent(const std::string& algo, std::unique_ptr<Env> e
   throw std::invalid_argument("unknown algo '" + algo + "'; expected trpo, ppo or sac");
 }
 
-void SavePolicyFile(const Agent& agent, const std::string& path) {
-  torch::serialize::OutputArchive archive;
-  agent.SavePolicy(archive);
-  const std::string tmp = path + ".tmp";
-  archive.save_to(tmp);
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) throw std::runtime_error("cannot move " + tmp + " to " + path);
-}
+void SavePolicyFile(const Agent& agent, const std::string& path) { WriteTextAtomically(path, SerializePolicy(agent)); }
 
 std::string SerializePolicy(const Agent& agent) {
   torch::serialize::OutputArchive archive;

@@ -11,6 +11,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "vild/core/files.h"
+
 namespace vild::rl {
 
 namespace {
@@ -117,16 +119,7 @@ void Trainer::FinishEvaluation() {
   evals_.emplace_back(p.steps, e.mean_return);
   if (e.mean_return > best_eval_) {
     best_eval_ = e.mean_return;
-    if (!config_.out_dir.empty()) {
-      const std::string path = config_.out_dir + "/best_model.pt", tmp = path + ".tmp";
-      {
-        std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-        if (!out.write(p.policy.data(), static_cast<std::streamsize>(p.policy.size())) || !out.flush()) {
-          throw std::runtime_error("cannot write " + tmp);
-        }
-      }
-      fs::rename(tmp, path);
-    }
+    if (!config_.out_dir.empty()) WriteTextAtomically(config_.out_dir + "/best_model.pt", p.policy);
   }
   for (const auto& kv : last_eval_) p.row[kv.first] = kv.second;
   WriteRow(std::move(p.row));

@@ -1,5 +1,5 @@
 #pragma once
-// Small text files (configs, reports) written so that a crash never leaves a partial file.
+// Small files (configs, reports, policy snapshots) written so that a crash never leaves a partial file.
 
 #include <filesystem>
 #include <fstream>
@@ -8,11 +8,11 @@
 
 namespace vild {
 
-// Writes `text` to `<path>.tmp`, then renames it onto `path`.
+// Writes `text` (any bytes) to `<path>.tmp`, then renames it onto `path`.
 inline void WriteTextAtomically(const std::string& path, const std::string& text) {
   const std::string tmp = path + ".tmp";
   {
-    std::ofstream out(tmp, std::ios::trunc);
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     if (!out) throw std::runtime_error("cannot write " + tmp);
     out << text;
     if (!out.flush()) throw std::runtime_error("cannot write " + tmp);
