@@ -133,14 +133,18 @@ VildHooks::VildHooks(Vild& vild, rl::Agent& agent, const data::Dataset& demos, s
     for (int i = 0; i < calls; ++i) last_ = vild_.DiscriminatorCall(obs, actions, env_steps, agent_.entropy_coef());
     updated_ = true;
     disc_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    return vild_.Reward(obs, actions);  // after the updates, as the reference code
+    torch::Tensor rewards = vild_.Reward(obs, actions);  // (B) after the updates, as the reference code
+    rl_reward_min_ = rewards.min().item<double>();
+    rl_reward_max_ = rewards.max().item<double>();
+    return rewards;
   });
 }
 
 std::vector<std::string> VildHooks::MetricKeys() const {
   std::vector<std::string> keys = {"vild/posterior_loss", "vild/posterior_std", "vild/noise_loss", "vild/reward_loss",
                                    "vild/gradient_penalty", "vild/demo_reward", "vild/agent_reward",
-                                   "vild/is_weight_mean",  "vild/q_steps"};
+                                   "vild/rl_reward_min",   "vild/rl_reward_max",  "vild/is_weight_mean",
+                                   "vild/q_steps"};
   for (int64_t k = 0; k < logged_k_; ++k) keys.push_back("vild/c_" + std::to_string(k));
   return keys;
 }
@@ -152,6 +156,7 @@ rl::Metrics VildHooks::AfterIterate() {
                    {"vild/noise_loss", last_.noise_loss},
                    {"vild/reward_loss", last_.reward_loss},       {"vild/gradient_penalty", last_.gradient_penalty},
                    {"vild/demo_reward", last_.demo_reward},       {"vild/agent_reward", last_.agent_reward},
+                   {"vild/rl_reward_min", rl_reward_min_},        {"vild/rl_reward_max", rl_reward_max_},
                    {"vild/is_weight_mean", last_.is_weight_mean}, {"vild/q_steps", double(last_.q_steps)}};
   const auto q = vild_.Quality();
   for (int64_t k = 0; k < logged_k_; ++k) m.emplace_back("vild/c_" + std::to_string(k), q[static_cast<size_t>(k)].c_mean);

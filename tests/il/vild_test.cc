@@ -2,11 +2,13 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <set>
+#include <sstream>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -405,6 +407,45 @@ TEST(VildEndToEndTest, SameSeedGivesIdenticalCAndPolicy) {
     return out;
   };
   EXPECT_EQ(run(), run());
+}
+
+// The reference code logs the range of the reward it hands to RL ("[D] min / max"); so do we, per logged row.
+TEST(VildHooksTest, LogsTheRlRewardRangeInsideTheLinearBoundsZeroToFive) {
+  const data::Dataset demos = PointDemos({0.05, 0.5});
+  const std::string dir = TempDir("reward_range");
+  PointRun run = MakePointRun(demos, VildConfig{}, "trpo", 1200, dir, 3);
+  run.vild->PretrainPosterior();
+  run.trainer->Run();
+  std::ifstream in(dir + "/progress.csv");
+  auto split = [](const std::string& line) {
+    std::vector<std::string> out;
+    std::stringstream ss(line);
+    for (std::string f; std::getline(ss, f, ',');) out.push_back(f);
+    if (!line.empty() && line.back() == ',') out.emplace_back();
+    return out;
+  };
+  std::string line;
+  std::getline(in, line);
+  const auto header = split(line);
+  const auto col = [&](const std::string& key) {
+    return static_cast<size_t>(std::find(header.begin(), header.end(), key) - header.begin());
+  };
+  const size_t lo = col("vild/rl_reward_min"), hi = col("vild/rl_reward_max"), mean = col("vild/agent_reward");
+  ASSERT_LT(hi, header.size()) << line;
+  int rows = 0;
+  while (std::getline(in, line)) {
+    const auto f = split(line);
+    if (f.size() <= hi || f[lo].empty()) continue;
+    const double r_min = std::stod(f[lo]), r_max = std::stod(f[hi]), r_mean = std::stod(f[mean]);
+    EXPECT_GT(r_min, 0.0) << line;
+    EXPECT_LT(r_min, r_max) << line;
+    EXPECT_LT(r_max, 5.0) << line;
+    // The batch mean before the last reward step lies in (about) the range after it.
+    EXPECT_LT(r_mean, r_max + 0.5) << line;
+    ++rows;
+  }
+  EXPECT_GE(rows, 2);
+  fs::remove_all(dir);
 }
 
 class VildResumeTest : public testing::TestWithParam<std::string> {};

@@ -54,6 +54,8 @@ class VildHooks final : public rl::TrainerHooks {
   std::string out_dir_;
   int64_t steps_ = 0;
   VildMetrics last_;
+  double rl_reward_min_ = 0.0;  // range of the reward handed to RL on the last batch (the reference log's [D] min/max)
+  double rl_reward_max_ = 0.0;
   bool updated_ = false;
   double disc_seconds_ = 0.0;
   int64_t logged_k_ = 0;  // per-k c columns in progress.csv (at most 20)
