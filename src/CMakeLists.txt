@@ -26,8 +26,9 @@ target_include_directories(vild_env PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(vild_env PUBLIC mujoco::mujoco box2d::box2d Threads::Threads)
 vild_set_warnings(vild_env)
 
-# --- vild_data: demonstrations (native HDF5 format, importers, noise models; no LibTorch) ---
+# --- vild_data: demonstrations (native HDF5 format, importers, noise models; no LibTorch) and small statistics ---
 add_library(vild_data
+  core/stats.cc
   data/dataset.cc
   data/h5.cc
   data/native_io.cc

@@ -1,9 +1,12 @@
-// `vild score RUN_DIR...`: the paper's score over seeds. Per run the mean of its last 100 evaluations
+// `vild score RUN...`: the paper's score over seeds. Per run the mean of its last 100 evaluations
 // (progress.csv `eval/mean_reward`), then the mean and standard error over the runs (vild_method.md §1.11),
 // with the demonstrator ranking's Spearman correlations when the run wrote demonstrator_quality.json.
+// A RUN may also be a training log of the reference code (voot-t/vild_code `results_IL/.../*.txt`), so the
+// paper's own runs are scored by the same rule; `--at` adds the learning curve at chosen steps.
 // Works on finished runs and on runs still in progress.
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <memory>
 #include <optional>
@@ -16,6 +19,7 @@
 
 #include "cli_util.h"
 #include "commands.h"
+#include "vild/core/stats.h"
 
 namespace vild::cli {
 
@@ -24,6 +28,8 @@ namespace {
 struct ScoreArgs {
   std::vector<std::string> runs;
   int last = 100;
+  std::vector<double> at;  // steps at which to report the mean evaluation (learning curve)
+  double window = 50000;   // ... over the evaluations within this many steps of each
   bool json = false;
 };
 
@@ -36,6 +42,7 @@ struct RunScore {
   double final_eval = NAN;
   double best_eval = NAN;
   std::optional<double> spearman_noise, spearman_return;
+  std::vector<std::pair<int64_t, double>> history;  // (steps, eval return)
 };
 
 std::vector<std::string> SplitCsvLine(const std::string& line) {
@@ -45,6 +52,75 @@ std::vector<std::string> SplitCsvLine(const std::string& line) {
   while (std::getline(ss, field, ',')) out.push_back(field);
   if (!line.empty() && line.back() == ',') out.emplace_back();
   return out;
+}
+
+void Summarise(std::vector<std::pair<int64_t, double>> evals, int last, RunScore* r) {
+  r->evals = evals.size();
+  r->last_mean = MeanOfLast(evals, static_cast<size_t>(last), &r->last_count);
+  if (!evals.empty()) {
+    r->final_eval = evals.back().second;
+    r->best_eval = evals.front().second;
+    for (const auto& e : evals) r->best_eval = std::max(r->best_eval, e.second);
+  }
+  r->history = std::move(evals);
+}
+
+// The number after `key` in `line` (e.g. "Avg:"), or nullopt.
+std::optional<double> NumberAfter(const std::string& line, const std::string& key) {
+  const size_t at = line.find(key);
+  if (at == std::string::npos) return std::nullopt;
+  try {
+    return std::stod(line.substr(at + key.size()));
+  } catch (const std::exception&) {
+    return std::nullopt;
+  }
+}
+
+// A reference-code log: "Step N (..)s | [D] ... | [R_te] min: .. max: .. Avg: X (se) | w_noise: [c_0 ... c_K-1]",
+// one line per evaluation of 10 greedy episodes. Its k is the noise-level order of the paper's files, so the
+// last line's w_noise against k gives the ranking's Spearman correlation.
+RunScore ScoreReferenceLog(const std::string& path, int last) {
+  std::ifstream in(path);
+  if (!in) throw std::invalid_argument(path + ": cannot open");
+  RunScore r;
+  r.dir = path;
+  std::vector<std::pair<int64_t, double>> evals;
+  std::vector<double> c;
+  std::string line;
+  for (int64_t row = 1; std::getline(in, line); ++row) {
+    if (line.rfind("Step", 0) != 0) continue;
+    const std::optional<double> step = NumberAfter(line, "Step"), avg = NumberAfter(line, "Avg:");
+    if (!step || !avg) throw std::invalid_argument(path + ": line " + std::to_string(row) + ": no step or `Avg:` value");
+    r.steps = static_cast<int64_t>(*step);
+    evals.emplace_back(r.steps, *avg);
+    const size_t w = line.find("w_noise: [");
+    if (w != std::string::npos) {
+      c.clear();
+      std::stringstream ss(line.substr(w + 10, line.find(']', w) - w - 10));
+      for (double x; ss >> x;) c.push_back(x);
+    }
+  }
+  if (evals.empty()) throw std::invalid_argument(path + ": no `Step ... Avg:` lines (not a reference-code log?)");
+  Summarise(std::move(evals), last, &r);
+  if (c.size() >= 2) {
+    std::vector<double> k(c.size());
+    for (size_t i = 0; i < k.size(); ++i) k[i] = static_cast<double>(i);
+    r.spearman_noise = SpearmanCorrelation(c, k);
+  }
+  return r;
+}
+
+// Mean evaluation within `window` steps of `at`; NaN when there is none.
+double MeanNear(const std::vector<std::pair<int64_t, double>>& history, double at, double window) {
+  double sum = 0.0;
+  int n = 0;
+  for (const auto& [steps, ret] : history) {
+    if (std::abs(static_cast<double>(steps) - at) <= window) {
+      sum += ret;
+      ++n;
+    }
+  }
+  return n ? sum / n : NAN;
 }
 
 RunScore ScoreRun(const std::string& dir, int last) {
@@ -80,13 +156,7 @@ RunScore ScoreRun(const std::string& dir, int last) {
                                   "or eval/mean_reward");
     }
   }
-  r.evals = evals.size();
-  r.last_mean = MeanOfLast(evals, static_cast<size_t>(last), &r.last_count);
-  if (!evals.empty()) {
-    r.final_eval = evals.back().second;
-    r.best_eval = evals.front().second;
-    for (const auto& e : evals) r.best_eval = std::max(r.best_eval, e.second);
-  }
+  Summarise(std::move(evals), last, &r);
   std::ifstream quality(dir + "/demonstrator_quality.json");
   if (quality) {
     const nlohmann::json j = nlohmann::json::parse(quality, nullptr, /*allow_exceptions=*/false);
@@ -114,7 +184,11 @@ nlohmann::json Nullable(const std::optional<double>& x) { return x ? nlohmann::j
 void RunScoreCommand(const ScoreArgs& args) {
   if (args.last < 1) throw std::invalid_argument("--last must be >= 1, got " + std::to_string(args.last));
   std::vector<RunScore> scores;
-  for (const std::string& dir : args.runs) scores.push_back(ScoreRun(dir, args.last));
+  if (args.window < 0) throw std::invalid_argument("--window must be >= 0, got " + Fmt(args.window, "%g"));
+  for (const std::string& run : args.runs) {
+    const bool log_file = std::filesystem::is_regular_file(run);
+    scores.push_back(log_file ? ScoreReferenceLog(run, args.last) : ScoreRun(run, args.last));
+  }
   double sum = 0.0, sq = 0.0;
   size_t n = 0;
   for (const RunScore& s : scores) {
@@ -142,6 +216,10 @@ void RunScoreCommand(const ScoreArgs& args) {
       r["best"] = Nullable(s.best_eval);
       r["spearman_noise"] = Nullable(s.spearman_noise);
       r["spearman_return"] = Nullable(s.spearman_return);
+      if (!args.at.empty()) {
+        r["at"] = nlohmann::json::array();
+        for (double a : args.at) r["at"].push_back({{"steps", a}, {"mean", Nullable(MeanNear(s.history, a, args.window))}});
+      }
       j["runs"].push_back(r);
     }
     j["score_mean"] = Nullable(mean);
@@ -149,12 +227,19 @@ void RunScoreCommand(const ScoreArgs& args) {
     std::printf("%s\n", j.dump(2).c_str());
     return;
   }
-  std::printf("%-40s %9s %6s %11s %9s %9s %10s %10s\n", "run", "steps", "evals", "last-N mean", "final", "best",
+  std::printf("%-40s %9s %6s %11s %9s %9s %10s %10s", "run", "steps", "evals", "last-N mean", "final", "best",
               "rho(noise)", "rho(return)");
+  for (double a : args.at) std::printf(" %9s", ("@" + Fmt(a, "%g")).c_str());
+  std::printf("\n");
   for (const RunScore& s : scores) {
-    std::printf("%-40s %9lld %6zu %11s %9s %9s %10s %10s\n", s.dir.c_str(), static_cast<long long>(s.steps), s.evals,
+    std::printf("%-40s %9lld %6zu %11s %9s %9s %10s %10s", s.dir.c_str(), static_cast<long long>(s.steps), s.evals,
                 Fmt(s.last_mean).c_str(), Fmt(s.final_eval).c_str(), Fmt(s.best_eval).c_str(),
                 Fmt(s.spearman_noise).c_str(), Fmt(s.spearman_return).c_str());
+    for (double a : args.at) std::printf(" %9s", Fmt(MeanNear(s.history, a, args.window), "%.0f").c_str());
+    std::printf("\n");
+  }
+  if (!args.at.empty()) {
+    std::printf("@N: mean of the evaluations within %s steps of N\n", Fmt(args.window, "%g").c_str());
   }
   std::printf("score (mean of each run's last %d evaluations; mean ± standard error over %zu runs): %s ± %s\n",
               args.last, n, Fmt(mean).c_str(), Fmt(se).c_str());
@@ -166,8 +251,12 @@ void AddScoreCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand("score", "The paper's score over runs: mean of each run's last 100 evaluations, "
                                           "then mean ± standard error over the runs");
   auto args = std::make_shared<ScoreArgs>();
-  cmd->add_option("runs", args->runs, "Run directories (of `vild rl` or `vild train`)")->required();
+  cmd->add_option("runs", args->runs,
+                  "Run directories (of `vild rl` or `vild train`), or training logs of the reference code (.txt)")
+      ->required();
   cmd->add_option("--last", args->last, "Evaluations per run in its score")->capture_default_str();
+  cmd->add_option("--at", args->at, "Steps at which to show the mean evaluation (the learning curve), e.g. 1e6 2e6");
+  cmd->add_option("--window", args->window, "... over the evaluations within this many steps")->capture_default_str();
   cmd->add_flag("--json", args->json, "JSON instead of a table");
   cmd->callback([args] { RunScoreCommand(*args); });
 }

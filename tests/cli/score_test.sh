@@ -20,6 +20,22 @@ grep -q "over 2 runs): 150.5 ± 50.0" <<<"$out" || { echo "FAIL: expected score 
 grep -Eq "$tmp/a +150500 +150 +100.5 +150.0 +150.0" <<<"$out" || { echo "FAIL: run a's row"; exit 1; }
 json=$("$vild" score --last 10 --json "$tmp/a")
 grep -q '"last_mean": 145.5' <<<"$json" || { echo "FAIL: --last 10 should average 141..150 = 145.5"; exit 1; }
+# --at: the mean of the evaluations within --window steps (run a at 50000 +- 2000: returns 48..52, mean 50).
+at=$("$vild" score --at 50000 --window 2000 "$tmp/a")
+grep -Eq "@50000" <<<"$at" || { echo "FAIL: --at column header: $at"; exit 1; }
+grep -Eq "$tmp/a +150500 .* 50$" <<<"$at" || { echo "FAIL: --at 50000 should average 48..52 = 50: $at"; exit 1; }
+# A reference-code log (voot-t/vild_code results_IL format): 150 lines returning 1..150, c_k rising with k.
+for i in $(seq 0 149); do
+  printf 'Step %7d (g0.9+d1.1)s         | [D] min: 0.01       max: 4.27      | [R_te] min: 1.0 max: 2.0  Avg: %d.00 (1.50)  | w_noise: [0.03 0.05 0.%d1]\n' \
+    $((i * 5000)) $((i + 1)) $((i % 9 + 1))
+done > "$tmp/ref_s1.txt"
+ref=$("$vild" score --at 100000 --window 0 "$tmp/ref_s1.txt")
+echo "$ref"
+# Last 100 of 1..150 = 51..150: 100.5; the line at step 100000 is i = 20, Avg 21; w_noise 0.03 < 0.05 < 0.x1: rho 1.
+grep -Eq "ref_s1.txt +745000 +150 +100.5 +150.0 +150.0 +1.00 +- +21$" <<<"$ref" || { echo "FAIL: reference log row"; exit 1; }
+printf 'Step 0 (g0.0+d0.0)s | [R_te] min: 1 max: 2\n' > "$tmp/bad.txt"
+if err=$("$vild" score "$tmp/bad.txt" 2>&1); then echo "FAIL: a log line without Avg must fail"; exit 1; fi
+grep -q "bad.txt: line 1" <<<"$err" || { echo "FAIL: error should name the file and line: $err"; exit 1; }
 # Bad input names the file.
 if err=$("$vild" score "$tmp/missing" 2>&1); then echo "FAIL: a missing run must fail"; exit 1; fi
 grep -q "$tmp/missing/progress.csv" <<<"$err" || { echo "FAIL: error should name the file: $err"; exit 1; }

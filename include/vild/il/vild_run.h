@@ -9,15 +9,13 @@
 #include <string>
 #include <vector>
 
+#include "vild/core/stats.h"
 #include "vild/data/dataset.h"
 #include "vild/il/vild.h"
 #include "vild/rl/agent.h"
 #include "vild/rl/trainer.h"
 
 namespace vild::il {
-
-// Spearman rank correlation (average ranks for ties); NaN with fewer than 2 points or a constant input.
-double SpearmanCorrelation(const std::vector<double>& x, const std::vector<double>& y);
 
 struct QualityReport {
   int64_t steps = 0;
