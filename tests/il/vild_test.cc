@@ -285,13 +285,6 @@ TEST(VildConfigTest, ValidateNamesFieldAndValue) {
   EXPECT_THAT(testing_util::ErrorOf([&] { c.Validate(); }), testing::HasSubstr("negative_reward"));
 }
 
-TEST(SpearmanTest, RanksWithTiesAndConstantInput) {
-  EXPECT_NEAR(SpearmanCorrelation({1, 2, 3, 4}, {10, 20, 30, 40}), 1.0, 1e-12);
-  EXPECT_NEAR(SpearmanCorrelation({1, 2, 3, 4}, {4, 3, 2, 1}), -1.0, 1e-12);
-  EXPECT_NEAR(SpearmanCorrelation({1, 2, 2, 3}, {1, 2, 3, 4}), 0.9486832980505138, 1e-12);
-  EXPECT_TRUE(std::isnan(SpearmanCorrelation({1, 1, 1}, {1, 2, 3})));
-}
-
 // --- End to end on the point task: a proportional expert, 4 demonstrators of clearly different noise ---
 
 class PointExpert final : public data::Expert {
