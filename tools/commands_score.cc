@@ -42,7 +42,7 @@ struct RunScore {
   double final_eval = NAN;
   double best_eval = NAN;
   std::optional<double> spearman_noise, spearman_return;
-  std::vector<std::pair<int64_t, double>> history;  // (steps, eval return)
+  std::vector<double> at_means;  // mean evaluation near each --at point (NaN: none there)
 };
 
 std::vector<std::string> SplitCsvLine(const std::string& line) {
@@ -54,15 +54,28 @@ std::vector<std::string> SplitCsvLine(const std::string& line) {
   return out;
 }
 
-void Summarise(std::vector<std::pair<int64_t, double>> evals, int last, RunScore* r) {
+// Mean evaluation within `window` steps of `at`; NaN when there is none.
+double MeanNear(const std::vector<std::pair<int64_t, double>>& evals, double at, double window) {
+  double sum = 0.0;
+  int n = 0;
+  for (const auto& [steps, ret] : evals) {
+    if (std::abs(static_cast<double>(steps) - at) <= window) {
+      sum += ret;
+      ++n;
+    }
+  }
+  return n ? sum / n : NAN;
+}
+
+void Summarise(const std::vector<std::pair<int64_t, double>>& evals, const ScoreArgs& args, RunScore* r) {
   r->evals = evals.size();
-  r->last_mean = MeanOfLast(evals, static_cast<size_t>(last), &r->last_count);
+  r->last_mean = MeanOfLast(evals, static_cast<size_t>(args.last), &r->last_count);
   if (!evals.empty()) {
     r->final_eval = evals.back().second;
     r->best_eval = evals.front().second;
     for (const auto& e : evals) r->best_eval = std::max(r->best_eval, e.second);
   }
-  r->history = std::move(evals);
+  for (double at : args.at) r->at_means.push_back(MeanNear(evals, at, args.window));
 }
 
 // The number after `key` in `line` (e.g. "Avg:"), or nullopt.
@@ -79,7 +92,7 @@ std::optional<double> NumberAfter(const std::string& line, const std::string& ke
 // A reference-code log: "Step N (..)s | [D] ... | [R_te] min: .. max: .. Avg: X (se) | w_noise: [c_0 ... c_K-1]",
 // one line per evaluation of 10 greedy episodes. Its k is the noise-level order of the paper's files, so the
 // last line's w_noise against k gives the ranking's Spearman correlation.
-RunScore ScoreReferenceLog(const std::string& path, int last) {
+RunScore ScoreReferenceLog(const std::string& path, const ScoreArgs& args) {
   std::ifstream in(path);
   if (!in) throw std::invalid_argument(path + ": cannot open");
   RunScore r;
@@ -101,7 +114,7 @@ RunScore ScoreReferenceLog(const std::string& path, int last) {
     }
   }
   if (evals.empty()) throw std::invalid_argument(path + ": no `Step ... Avg:` lines (not a reference-code log?)");
-  Summarise(std::move(evals), last, &r);
+  Summarise(evals, args, &r);
   if (c.size() >= 2) {
     std::vector<double> k(c.size());
     for (size_t i = 0; i < k.size(); ++i) k[i] = static_cast<double>(i);
@@ -110,20 +123,7 @@ RunScore ScoreReferenceLog(const std::string& path, int last) {
   return r;
 }
 
-// Mean evaluation within `window` steps of `at`; NaN when there is none.
-double MeanNear(const std::vector<std::pair<int64_t, double>>& history, double at, double window) {
-  double sum = 0.0;
-  int n = 0;
-  for (const auto& [steps, ret] : history) {
-    if (std::abs(static_cast<double>(steps) - at) <= window) {
-      sum += ret;
-      ++n;
-    }
-  }
-  return n ? sum / n : NAN;
-}
-
-RunScore ScoreRun(const std::string& dir, int last) {
+RunScore ScoreRun(const std::string& dir, const ScoreArgs& args) {
   const std::string path = dir + "/progress.csv";
   std::ifstream in(path);
   if (!in) throw std::invalid_argument(path + ": cannot open (is " + dir + " a `vild rl` / `vild train` run directory?)");
@@ -156,7 +156,7 @@ RunScore ScoreRun(const std::string& dir, int last) {
                                   "or eval/mean_reward");
     }
   }
-  Summarise(std::move(evals), last, &r);
+  Summarise(evals, args, &r);
   std::ifstream quality(dir + "/demonstrator_quality.json");
   if (quality) {
     const nlohmann::json j = nlohmann::json::parse(quality, nullptr, /*allow_exceptions=*/false);
@@ -183,11 +183,11 @@ nlohmann::json Nullable(const std::optional<double>& x) { return x ? nlohmann::j
 
 void RunScoreCommand(const ScoreArgs& args) {
   if (args.last < 1) throw std::invalid_argument("--last must be >= 1, got " + std::to_string(args.last));
-  std::vector<RunScore> scores;
   if (args.window < 0) throw std::invalid_argument("--window must be >= 0, got " + Fmt(args.window, "%g"));
+  std::vector<RunScore> scores;
   for (const std::string& run : args.runs) {
     const bool log_file = std::filesystem::is_regular_file(run);
-    scores.push_back(log_file ? ScoreReferenceLog(run, args.last) : ScoreRun(run, args.last));
+    scores.push_back(log_file ? ScoreReferenceLog(run, args) : ScoreRun(run, args));
   }
   double sum = 0.0, sq = 0.0;
   size_t n = 0;
@@ -218,7 +218,9 @@ void RunScoreCommand(const ScoreArgs& args) {
       r["spearman_return"] = Nullable(s.spearman_return);
       if (!args.at.empty()) {
         r["at"] = nlohmann::json::array();
-        for (double a : args.at) r["at"].push_back({{"steps", a}, {"mean", Nullable(MeanNear(s.history, a, args.window))}});
+        for (size_t i = 0; i < args.at.size(); ++i) {
+          r["at"].push_back({{"steps", args.at[i]}, {"mean", Nullable(s.at_means[i])}});
+        }
       }
       j["runs"].push_back(r);
     }
@@ -235,7 +237,7 @@ void RunScoreCommand(const ScoreArgs& args) {
     std::printf("%-40s %9lld %6zu %11s %9s %9s %10s %10s", s.dir.c_str(), static_cast<long long>(s.steps), s.evals,
                 Fmt(s.last_mean).c_str(), Fmt(s.final_eval).c_str(), Fmt(s.best_eval).c_str(),
                 Fmt(s.spearman_noise).c_str(), Fmt(s.spearman_return).c_str());
-    for (double a : args.at) std::printf(" %9s", Fmt(MeanNear(s.history, a, args.window), "%.0f").c_str());
+    for (double m : s.at_means) std::printf(" %9s", Fmt(m, "%.0f").c_str());
     std::printf("\n");
   }
   if (!args.at.empty()) {

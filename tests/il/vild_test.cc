@@ -8,11 +8,11 @@
 #include <fstream>
 #include <map>
 #include <set>
-#include <sstream>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "../testing/csv.h"
 #include "../testing/errors.h"
 #include "../testing/point_env.h"
 #include "vild/config/rl_config.h"
@@ -410,16 +410,9 @@ TEST(VildHooksTest, LogsTheRlRewardRangeInsideTheLinearBoundsZeroToFive) {
   run.vild->PretrainPosterior();
   run.trainer->Run();
   std::ifstream in(dir + "/progress.csv");
-  auto split = [](const std::string& line) {
-    std::vector<std::string> out;
-    std::stringstream ss(line);
-    for (std::string f; std::getline(ss, f, ',');) out.push_back(f);
-    if (!line.empty() && line.back() == ',') out.emplace_back();
-    return out;
-  };
   std::string line;
   std::getline(in, line);
-  const auto header = split(line);
+  const auto header = testing_util::SplitCsvLine(line);
   const auto col = [&](const std::string& key) {
     return static_cast<size_t>(std::find(header.begin(), header.end(), key) - header.begin());
   };
@@ -427,7 +420,7 @@ TEST(VildHooksTest, LogsTheRlRewardRangeInsideTheLinearBoundsZeroToFive) {
   ASSERT_LT(hi, header.size()) << line;
   int rows = 0;
   while (std::getline(in, line)) {
-    const auto f = split(line);
+    const auto f = testing_util::SplitCsvLine(line);
     if (f.size() <= hi || f[lo].empty()) continue;
     const double r_min = std::stod(f[lo]), r_max = std::stod(f[hi]), r_mean = std::stod(f[mean]);
     EXPECT_GT(r_min, 0.0) << line;

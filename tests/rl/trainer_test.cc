@@ -5,10 +5,10 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
-#include <sstream>
 
 #include <gtest/gtest.h>
 
+#include "../testing/csv.h"
 #include "../testing/point_env.h"
 
 namespace vild::rl {
@@ -90,9 +90,7 @@ std::vector<std::string> RowsWithoutTimes(const std::string& dir) {
   std::vector<std::string> rows;
   std::string line;
   while (std::getline(in, line)) {
-    std::vector<std::string> cells;
-    std::stringstream s(line);
-    for (std::string c; std::getline(s, c, ',');) cells.push_back(c);
+    std::vector<std::string> cells = testing_util::SplitCsvLine(line);
     if (cells.size() > 5) cells.erase(cells.begin() + 3, cells.begin() + 5);
     std::string kept;
     for (const std::string& c : cells) kept += c + ",";
