@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cstdio>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -13,7 +14,9 @@
 
 #include "cli_util.h"
 #include "commands.h"
+#include "vild/env/registry.h"
 #include "vild/il/vild.h"
+#include "vild/rl/sac.h"
 
 namespace vild::cli {
 
@@ -148,6 +151,60 @@ void ProfileCalls(const char* name, il::Vild& v, const torch::Tensor& obs, const
   }
 }
 
+// One env step of VILD-SAC's learning as training runs it: Sac::MaybeUpdate with the VILD reward hook (one
+// discriminator call on the replay batch, then the SAC update), for update_threads 1 and 2, interleaved.
+void BenchVildSacStep(const BenchVildArgs& args) {
+  const data::Dataset demos = SyntheticDemos(376, 17, 10, 1000, args.seed);
+  struct Runner {
+    std::unique_ptr<il::Vild> vild;
+    std::unique_ptr<rl::Sac> sac;
+    std::vector<double> ms;
+  };
+  std::vector<Runner> runners;
+  auto env = MakeEnv("Humanoid-v2");
+  for (const int threads : {1, 2}) {
+    Runner r;
+    r.vild = std::make_unique<il::Vild>(demos, il::VildConfig{}, "sac", 1000000, args.seed);
+    rl::SacConfig cfg;
+    cfg.update_threads = threads;
+    r.sac = std::make_unique<rl::Sac>(env->spec(), cfg, args.seed);
+    il::Vild* v = r.vild.get();
+    rl::Sac* sac = r.sac.get();
+    sac->set_reward_fn([v, sac](const torch::Tensor& obs, const torch::Tensor& act, const torch::Tensor&) {
+      v->DiscriminatorCall(obs, act, sac->num_steps(), sac->alpha());
+      return v->Reward(obs, act);
+    });
+    runners.push_back(std::move(r));
+  }
+  std::vector<double> obs(env->obs_dim()), next(env->obs_dim()), a(env->act_dim()), scaled(env->act_dim());
+  env->Reset(Span<double>(obs), args.seed);
+  Rng rng(args.seed);
+  for (int t = 0; t < 2000; ++t) {  // the same random transitions in both replays
+    for (double& x : a) x = rng.Uniform(-1, 1);
+    rl::ScaleAction(env->spec(), a.data(), scaled.data());
+    const StepResult r = env->Step(Span<const double>(scaled), Span<double>(next));
+    for (Runner& run : runners) run.sac->Observe(obs.data(), a.data(), r.reward, next.data(), r.terminated, r.truncated);
+    obs = next;
+    if (r.terminated || r.truncated) env->Reset(Span<double>(obs));
+  }
+  for (Runner& run : runners) run.sac->MaybeUpdate(run.sac->num_steps());  // warm-up
+  for (int round = 0; round < args.rounds * 4; ++round) {  // interleaved blocks of 25 steps
+    for (Runner& run : runners) {
+      for (int i = 0; i < 25; ++i) {
+        const auto t0 = Clock::now();
+        run.sac->MaybeUpdate(run.sac->num_steps());
+        run.ms.push_back(Ms(t0, Clock::now()));
+      }
+    }
+  }
+  for (size_t i = 0; i < runners.size(); ++i) {
+    const double ms = Median(runners[i].ms);
+    std::printf("Humanoid VILD-SAC, one env step of updates (discriminator call + SAC update), update_threads %zu: "
+                "%6.2f ms  (reference PyTorch 43.9 ms: %.1fx)\n",
+                i + 1, ms, 43.9 / ms);
+  }
+}
+
 void RunBenchVild(const BenchVildArgs& args) {
   torch::set_num_threads(args.threads);
   std::printf("vild bench vild: %d LibTorch thread(s), medians of %d rounds\n", args.threads, args.rounds);
@@ -178,9 +235,8 @@ void RunBenchVild(const BenchVildArgs& args) {
     for (int r = 0; r < args.rounds * 20; ++r) TimeCall(v, obs, act, 1, s);
     Report("Humanoid SAC, per env step", s, 1, 0.0);
     if (args.profile > 0) ProfileCalls("Humanoid SAC, per env step", v, obs, act, 1, args.profile);
-    std::printf("  (the reference spends 43.9 ms of updates per env step, discriminator + SAC; add `vild bench rl`'s "
-                "SAC update for the total)\n");
   }
+  BenchVildSacStep(args);
 }
 
 }  // namespace

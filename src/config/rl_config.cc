@@ -141,7 +141,7 @@ std::vector<Field> AlgoFields(RlRunConfig& c) {
             Bind("alpha_lr", s.alpha_lr), Bind("init_log_alpha", s.init_log_alpha),
             Bind("target_entropy_scale", s.target_entropy_scale), Bind("policy_l2", s.policy_l2),
             Bind("antithetic", s.antithetic), Bind("timeout_as_terminal", s.timeout_as_terminal),
-            Bind("hidden", s.hidden), Bind("activation", s.activation)};
+            Bind("hidden", s.hidden), Bind("activation", s.activation), BindInt("update_threads", s.update_threads)};
   }
   throw std::invalid_argument("unknown algo '" + c.algo + "'; expected trpo, ppo or sac");
 }

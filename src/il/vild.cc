@@ -104,7 +104,8 @@ RewardNetImpl::RewardNetImpl(int64_t obs_dim, int64_t act_dim, const std::vector
 }
 
 torch::Tensor RewardNetImpl::Logit(const torch::Tensor& obs, const torch::Tensor& action) {
-  return net_->forward(torch::cat({obs, action}, 1)).squeeze(1);  // (B)
+  if (action.size(0) != obs.size(0)) return net_->ForwardConcat(obs, action).squeeze(1);  // (R B): R actions per state
+  return net_->forward(torch::cat({obs, action}, 1)).squeeze(1);                         // (B)
 }
 
 // --- q_psi ---
@@ -262,8 +263,8 @@ torch::Tensor Vild::PosteriorLoss(const torch::Tensor& obs, const torch::Tensor&
   const auto sample = q_psi_->SampleWithNoise(dist2, torch::cat({eps, -eps}));
   const torch::Tensor& a = sample.action;        // (2B, da)
   const torch::Tensor& log_q = sample.log_prob;  // (2B)
-  const torch::Tensor obs2 = torch::cat({obs, obs}), u2 = torch::cat({u, u}), k2 = torch::cat({k, k});
-  const torch::Tensor r = RewardFromLogit(reward_net_->Logit(obs2, a));  // (2B), gradient flows into a
+  const torch::Tensor u2 = torch::cat({u, u}), k2 = torch::cat({k, k});
+  const torch::Tensor r = RewardFromLogit(reward_net_->Logit(obs, a));  // (2B): both halves on obs; gradient into a
   const torch::Tensor c = noise_->C(k2).detach();                        // (2B, da)
   const double da = static_cast<double>(act_dim_);
   const torch::Tensor objective = (r.mean() - entropy_coef * log_q.mean()) / da / config_.psi_coef;

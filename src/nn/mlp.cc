@@ -196,6 +196,28 @@ MlpImpl::OutputAndTangent MlpImpl::ForwardWithTangent(const torch::Tensor& x, co
   return {z, dz};
 }
 
+torch::Tensor MlpImpl::ForwardConcat(const torch::Tensor& left, const torch::Tensor& right) {
+  const int64_t b = left.size(0), dl = left.size(1), dr = right.size(1);
+  if (hidden_->is_empty() || dl + dr != options_.in || b == 0 || right.size(0) % b != 0) {
+    throw std::invalid_argument("Mlp::ForwardConcat: left (" + std::to_string(b) + ", " + std::to_string(dl) +
+                                ") and right (" + std::to_string(right.size(0)) + ", " + std::to_string(dr) +
+                                ") do not make (R x left rows, " + std::to_string(options_.in) +
+                                ") inputs for a net with a hidden layer");
+  }
+  const auto& first = *hidden_[0]->as<torch::nn::Linear>();
+  const int64_t reps = right.size(0) / b, width = first.weight.size(0);
+  const torch::Tensor z_left = torch::addmm(first.bias, left, first.weight.narrow(1, 0, dl).t());  // (B, H)
+  const torch::Tensor z_right = torch::mm(right, first.weight.narrow(1, dl, dr).t());             // (R B, H)
+  torch::Tensor x = (z_right.view({reps, b, width}) + z_left.unsqueeze(0)).view({reps * b, width});  // (R B, H)
+  const bool tanh = options_.activation == Activation::kTanh;
+  x = tanh ? Tanh(x) : torch::relu(x);
+  for (size_t l = 1; l < hidden_->size(); ++l) {
+    x = hidden_[l]->as<torch::nn::Linear>()->forward(x);
+    x = tanh ? Tanh(x) : torch::relu(x);
+  }
+  return output_ ? output_->forward(x) : x;
+}
+
 torch::Tensor MlpImpl::forward(torch::Tensor x) {
   if (IsRowInference(x)) {
     torch::Tensor y = RowForward(hidden_, output_ ? output_.get() : nullptr, options_.activation, x);

@@ -83,7 +83,15 @@ DiagGaussian SquashedGaussianPolicyImpl::forward(const torch::Tensor& obs) {
 }
 
 SquashedSample SquashedGaussianPolicyImpl::SampleWithNoise(const torch::Tensor& obs, const torch::Tensor& eps) {
-  const DiagGaussian dist = forward(obs);
+  DiagGaussian dist = forward(obs);  // (B, act_dim)
+  if (eps.size(0) != obs.size(0)) {  // R noise rows per state (antithetic pairs): the Gaussian repeated as blocks
+    if (obs.size(0) == 0 || eps.size(0) % obs.size(0) != 0) {
+      throw std::invalid_argument("SquashedGaussianPolicy::SampleWithNoise: " + std::to_string(eps.size(0)) +
+                                  " noise rows for " + std::to_string(obs.size(0)) + " states");
+    }
+    const int64_t reps = eps.size(0) / obs.size(0);
+    dist = DiagGaussian{dist.mean.repeat({reps, 1}), dist.log_std.repeat({reps, 1})};  // (R B, act_dim)
+  }
   const torch::Tensor raw = dist.mean + torch::exp(dist.log_std) * eps;  // (B, act_dim)
   const torch::Tensor action = torch::tanh(raw);
   // log N(raw) - Σ log(1 - tanh(raw)² + 1e-8): the reference code's tanh correction.
@@ -110,6 +118,9 @@ TwinQImpl::TwinQImpl(int64_t obs_dim, int64_t act_dim, std::vector<int64_t> hidd
 }
 
 TwinQValues TwinQImpl::forward(const torch::Tensor& obs, const torch::Tensor& action) {
+  if (action.size(0) != obs.size(0)) {  // R actions per state: the states' part of the first layer once
+    return TwinQValues{q1_->ForwardConcat(obs, action).squeeze(-1), q2_->ForwardConcat(obs, action).squeeze(-1)};
+  }
   const torch::Tensor x = torch::cat({obs, action}, -1);  // (B, obs_dim + act_dim)
   return TwinQValues{q1_->forward(x).squeeze(-1), q2_->forward(x).squeeze(-1)};
 }

@@ -42,6 +42,7 @@ void SacConfig::Validate() const {
   Require("sac", policy_l2 >= 0 && std::isfinite(policy_l2), "policy_l2", policy_l2, "finite and >= 0");
   Require("sac", !hidden.empty(), "hidden", hidden.size(), "a non-empty list of layer widths (size)");
   for (int64_t width : hidden) Require("sac", width >= 1, "hidden", width, "a list of widths >= 1");
+  Require("sac", update_threads == 1 || update_threads == 2, "update_threads", update_threads, "1 or 2");
   try {
     nn::ParseActivation(activation);
   } catch (const std::invalid_argument&) {
@@ -122,21 +123,38 @@ void Sac::Observe(const double* obs, const double* action, double reward, const 
 
 std::optional<SacMetrics> Sac::MaybeUpdate(int64_t total_steps) {
   if (total_steps < config_.update_after || replay_.size() == 0) return std::nullopt;
-  return Update(SampleBatch());
+  if (!reward_fn_ || config_.update_threads < 2) return Update(SampleBatch());
+  // The hook and the target pass share no state (the hook draws from its own generators), so running them
+  // side by side gives the numbers of running them in turn.
+  ReplayBatch batch = replay_.Sample(config_.batch_size, gen_);
+  const double alpha = log_alpha_.exp().item<double>();
+  torch::Tensor next_soft_value;  // (2B)
+  if (!pool_) pool_ = std::make_unique<ThreadPool>(2);
+  pool_->ParallelFor(2, [&](int task) {
+    if (task == 0) {
+      ApplyRewardFn(batch);
+    } else {
+      next_soft_value = NextSoftValue(batch, alpha);
+    }
+  });
+  return Update(batch, next_soft_value);
 }
 
 ReplayBatch Sac::SampleBatch() {
   ReplayBatch batch = replay_.Sample(config_.batch_size, gen_);
-  if (reward_fn_) {
-    torch::NoGradGuard no_grad;  // the reward model is a fixed function for the RL step
-    torch::Tensor r = reward_fn_(batch.obs, batch.action, batch.next_obs);  // (B)
-    if (r.numel() != batch.size()) {
-      throw std::invalid_argument("Sac: the reward hook returned " + std::to_string(r.numel()) +
-                                  " values for a batch of " + std::to_string(batch.size()));
-    }
-    batch.reward = r.detach().reshape({batch.size()}).to(torch::kFloat32);
-  }
+  ApplyRewardFn(batch);
   return batch;
+}
+
+void Sac::ApplyRewardFn(ReplayBatch& batch) {
+  if (!reward_fn_) return;
+  torch::NoGradGuard no_grad;  // the reward model is a fixed function for the RL step
+  torch::Tensor r = reward_fn_(batch.obs, batch.action, batch.next_obs);  // (B)
+  if (r.numel() != batch.size()) {
+    throw std::invalid_argument("Sac: the reward hook returned " + std::to_string(r.numel()) +
+                                " values for a batch of " + std::to_string(batch.size()));
+  }
+  batch.reward = r.detach().reshape({batch.size()}).to(torch::kFloat32);
 }
 
 torch::Tensor Sac::Noise(int64_t rows) {
@@ -146,7 +164,17 @@ torch::Tensor Sac::Noise(int64_t rows) {
 
 torch::Tensor Sac::Pair(const torch::Tensor& x) const { return config_.antithetic ? torch::cat({x, x}) : x; }
 
-SacMetrics Sac::Update(const ReplayBatch& batch) {
+torch::Tensor Sac::NextSoftValue(const ReplayBatch& batch, double alpha) {
+  torch::NoGradGuard no_grad;
+  // The antithetic halves share their states: the networks' state parts run once on the B rows.
+  const nn::SquashedSample next = target_policy_->SampleWithNoise(batch.next_obs, Noise(batch.size()));  // (2B, da)
+  const nn::TwinQValues next_q = target_critic_->forward(batch.next_obs, next.action);  // q1, q2: (2B)
+  return torch::min(next_q.q1, next_q.q2) - alpha * next.log_prob;                     // (2B)
+}
+
+SacMetrics Sac::Update(const ReplayBatch& batch) { return Update(batch, NextSoftValue(batch, alpha())); }
+
+SacMetrics Sac::Update(const ReplayBatch& batch, const torch::Tensor& next_soft_value) {
   const int64_t b = batch.size();
   // The entropy coefficient is a constant in the critic and actor losses; it moves only in its own step.
   const double alpha = log_alpha_.exp().item<double>();
@@ -155,11 +183,7 @@ SacMetrics Sac::Update(const ReplayBatch& batch) {
   torch::Tensor target;  // (2B)
   {
     torch::NoGradGuard no_grad;
-    const torch::Tensor next_obs = Pair(batch.next_obs);                                 // (2B, obs_dim)
-    const nn::SquashedSample next = target_policy_->SampleWithNoise(next_obs, Noise(b));  // (2B, act_dim)
-    const nn::TwinQValues next_q = target_critic_->forward(next_obs, next.action);      // q1, q2: (2B)
-    const torch::Tensor soft_v = torch::min(next_q.q1, next_q.q2) - alpha * next.log_prob;  // (2B)
-    target = Pair(batch.reward) + config_.gamma * Pair(batch.mask) * soft_v;                // (2B)
+    target = Pair(batch.reward) + config_.gamma * Pair(batch.mask) * next_soft_value;  // (2B)
   }
   const nn::TwinQValues q = critic_->forward(batch.obs, batch.action);  // q1, q2: (B)
   // Q(s, a) is the same for both antithetic halves: repeating the (B) values equals a (2B) forward pass.
@@ -170,12 +194,11 @@ SacMetrics Sac::Update(const ReplayBatch& batch) {
   nn::SoftUpdate(*target_critic_, *critic_, config_.tau);
 
   // --- Actor: maximise Q1 - alpha log pi on reparameterised antithetic samples, plus a small L2 term ---
-  const torch::Tensor obs = Pair(batch.obs);  // (2B, obs_dim)
-  torch::Tensor actor_loss, log_pi;           // (), (2B)
+  torch::Tensor actor_loss, log_pi;  // (), (2B)
   {
     const nn::FrozenParameters critic_off(*critic_);  // the actor's gradient flows through Q1 into the action only
-    const nn::SquashedSample pi = policy_->SampleWithNoise(obs, Noise(b));        // action (2B, act_dim)
-    const torch::Tensor q1_pi = critic_->forward(obs, pi.action).q1;              // (2B)
+    const nn::SquashedSample pi = policy_->SampleWithNoise(batch.obs, Noise(b));  // action (2B, act_dim)
+    const torch::Tensor q1_pi = critic_->forward(batch.obs, pi.action).q1;        // (2B)
     const torch::Tensor l2 = pi.mean.pow(2).mean() + pi.log_std.pow(2).mean();    // (), mu is the tanh mean
     actor_loss = -(q1_pi - alpha * pi.log_prob).mean() + config_.policy_l2 * l2;  // ()
     actor_opt_->zero_grad();

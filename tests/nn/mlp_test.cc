@@ -110,5 +110,39 @@ TEST(RowInferenceTest, OneRowWithAutogradStillBuildsTheGraph) {
   EXPECT_TRUE(net->forward(torch::randn({1, 3})).requires_grad());
 }
 
+// ForwardConcat(left, right) = forward(cat(left repeated R times, right)): output to 1e-6 and gradients for the
+// parameters and for right (frozen-net use) to 1e-5, relative, with R = 2 (antithetic pairs) and R = 1.
+TEST(ForwardConcatTest, EqualsForwardOfTheRepeatedConcatTo1e6WithGradientsTo1e5) {
+  torch::manual_seed(8);
+  for (const Activation act : {Activation::kTanh, Activation::kRelu}) {
+    Mlp net = MakeNet(act);
+    for (const int64_t reps : {1, 2}) {
+      const torch::Tensor left = torch::randn({3, 5});                               // (3, 5)
+      const torch::Tensor right = torch::randn({3 * reps, 2}).requires_grad_(true);  // (3R, 2)
+      const torch::Tensor expected = net->forward(torch::cat({left.repeat({reps, 1}), right}, 1));  // (3R, 1)
+      const torch::Tensor got = net->ForwardConcat(left, right);
+      ASSERT_EQ(got.sizes(), expected.sizes()) << "R = " << reps;
+      const double out_scale = std::max(1.0, expected.abs().max().item<double>());  // weights x10: outputs of order 10
+      EXPECT_LT((got - expected).abs().max().item<double>() / out_scale, 1e-6) << "R = " << reps;
+      const auto params = net->parameters();
+      std::vector<torch::Tensor> inputs(params.begin(), params.end());
+      inputs.push_back(right);
+      const auto g_expected = torch::autograd::grad({(expected * expected).sum()}, inputs);
+      const auto g_got = torch::autograd::grad({(got * got).sum()}, inputs);
+      for (size_t i = 0; i < inputs.size(); ++i) {
+        const double scale = std::max(1e-3, g_expected[i].abs().max().item<double>());
+        EXPECT_LT((g_got[i] - g_expected[i]).abs().max().item<double>() / scale, 1e-5)
+            << "R = " << reps << ", input " << i;
+      }
+    }
+  }
+}
+
+TEST(ForwardConcatTest, RejectsRowsThatAreNotAMultipleAndWrongWidths) {
+  Mlp net(MlpOptions{7, 1, {4}, Activation::kRelu, 0.1});
+  EXPECT_THROW(net->ForwardConcat(torch::zeros({2, 5}), torch::zeros({3, 2})), std::invalid_argument);
+  EXPECT_THROW(net->ForwardConcat(torch::zeros({2, 5}), torch::zeros({4, 3})), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace vild::nn

@@ -35,5 +35,29 @@ TEST(GaussianPolicyRowTest, OneRowMeanLogStdAndSampleEqualTheBatchedPathTo1e6) {
   EXPECT_TRUE(policy->Act(x, /*deterministic=*/true, g1).equal(row.mean));
 }
 
+// SAC's antithetic pairs: R noise rows per state give the same samples and log-probs as the states repeated
+// R times (to 1e-6), and the twin Q on (B states, R B actions) equals it on the repeated states.
+TEST(SquashedGaussianPolicyTest, RepeatedNoiseRowsEqualRepeatedStatesTo1e6) {
+  PolicyOptions o;
+  o.obs_dim = 11;
+  o.act_dim = 3;
+  o.activation = Activation::kRelu;
+  SquashedGaussianPolicy policy(o);
+  TwinQ critic(11, 3, std::vector<int64_t>{100, 100}, Activation::kRelu);
+  torch::manual_seed(4);
+  const torch::Tensor obs = torch::randn({5, 11});                   // (5, 11)
+  const torch::Tensor eps = torch::randn({5, 3});                    // (5, 3)
+  const torch::Tensor eps2 = torch::cat({eps, -eps});                // (10, 3)
+  const SquashedSample paired = policy->SampleWithNoise(obs, eps2);  // (10, 3)
+  const SquashedSample repeated = policy->SampleWithNoise(obs.repeat({2, 1}), eps2);
+  EXPECT_LT((paired.action - repeated.action).abs().max().item<double>(), 1e-6);
+  EXPECT_LT((paired.log_prob - repeated.log_prob).abs().max().item<double>(), 1e-5);
+  const TwinQValues q = critic->forward(obs, paired.action);
+  const TwinQValues q_ref = critic->forward(obs.repeat({2, 1}), paired.action);
+  EXPECT_LT((q.q1 - q_ref.q1).abs().max().item<double>(), 1e-6);
+  EXPECT_LT((q.q2 - q_ref.q2).abs().max().item<double>(), 1e-6);
+  EXPECT_THROW(policy->SampleWithNoise(obs, torch::randn({7, 3})), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace vild::nn

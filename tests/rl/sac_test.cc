@@ -188,6 +188,40 @@ TEST(SacTest, RewardHookReplacesRewardsAtSampleTime) {
   EXPECT_EQ(sac.replay().Gather(torch::arange(5, torch::kInt64)).reward.eq(-100.0f).all().item<bool>(), true);
 }
 
+// update_threads = 2 runs the target's next-state pass beside the reward hook: the same 200 updates, bit for
+// bit, as running them in turn (update_threads = 1), with a hook that does autograd work of its own.
+TEST(SacTest, TwoUpdateThreadsGiveTheMetricsOfOneFor200UpdatesWithAHook) {
+  torch::nn::Linear reward_net(4, 1);  // the hook takes one Adam-free gradient step, like a discriminator call
+  auto hook = [&](const torch::Tensor& obs, const torch::Tensor& act, const torch::Tensor&) {
+    {
+      torch::AutoGradMode grad_on(true);
+      const torch::Tensor loss = reward_net(torch::cat({obs, act}, 1)).pow(2).mean();
+      reward_net->zero_grad();
+      loss.backward();
+      torch::NoGradGuard no_grad;
+      for (auto& p : reward_net->parameters()) p.sub_(1e-3 * p.grad());
+    }
+    return reward_net(torch::cat({obs, act}, 1)).squeeze(1);  // (B)
+  };
+  std::vector<std::vector<SacMetrics>> runs;
+  for (const int threads : {1, 2}) {
+    {
+      torch::NoGradGuard no_grad;
+      auto gen = at::detail::createCPUGenerator(5);
+      for (auto& p : reward_net->parameters()) p.uniform_(-0.5, 0.5, gen);
+    }
+    auto env = MakeEnv("Pendulum-v0");
+    SacConfig cfg = FastConfig();
+    cfg.update_threads = threads;
+    Sac sac(env->spec(), cfg, 3);
+    sac.set_reward_fn(hook);
+    runs.push_back(RunSteps(sac, *env, 299, 11));
+  }
+  ASSERT_EQ(runs[0].size(), 200u);
+  ASSERT_EQ(runs[1].size(), 200u);
+  for (size_t i = 0; i < runs[0].size(); ++i) ExpectSameMetrics(runs[0][i], runs[1][i], "update " + std::to_string(i));
+}
+
 TEST(SacConfigTest, ValidateNamesFieldAndValue) {
   auto expect_error = [](SacConfig cfg, const std::string& needle) {
     try {
@@ -218,6 +252,9 @@ TEST(SacConfigTest, ValidateNamesFieldAndValue) {
   c = SacConfig{};
   c.activation = "gelu";
   expect_error(c, "sac.activation must be 'relu' or 'tanh', got 'gelu'");
+  c = SacConfig{};
+  c.update_threads = 3;
+  expect_error(c, "sac.update_threads must be 1 or 2, got 3");
   EXPECT_NO_THROW(SacConfig{}.Validate());
   // The constructor validates too.
   auto env = MakeEnv("Pendulum-v0");

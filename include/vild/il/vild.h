@@ -64,7 +64,8 @@ DemoTensors ToTensors(const data::Dataset& dataset);
 class RewardNetImpl : public torch::nn::Module {
  public:
   RewardNetImpl(int64_t obs_dim, int64_t act_dim, const std::vector<int64_t>& hidden, nn::Activation activation);
-  torch::Tensor Logit(const torch::Tensor& obs, const torch::Tensor& action);  // (B, ds), (B, da) -> (B)
+  // (B, ds), (B, da) -> (B); or action (R B, da) -> (R B), row r B + i paired with state i.
+  torch::Tensor Logit(const torch::Tensor& obs, const torch::Tensor& action);
   // The logit of rows x = (s, a) (B, ds + da) and its gradient with respect to x (for the gradient penalty).
   nn::MlpImpl::OutputAndInputGrad LogitAndInputGrad(const torch::Tensor& x) { return net_->ForwardWithInputGrad(x); }
 

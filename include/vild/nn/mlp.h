@@ -55,6 +55,11 @@ class MlpImpl : public torch::nn::Module {
     torch::Tensor tangent;  // (B, out)
   };
   OutputAndTangent ForwardWithTangent(const torch::Tensor& x, const std::vector<torch::Tensor>& dtheta);
+  // forward(cat({left repeated R times as row blocks, right}, 1)) for left (B, dl), right (R B, in - dl): row
+  // r B + i of right pairs with row i of left. The first layer is split by columns, so left's part is computed
+  // once for its B rows and no gradient is formed for inputs that need none (SAC's antithetic pairs share
+  // their states; a frozen critic or reward net needs the gradient with respect to the action columns only).
+  torch::Tensor ForwardConcat(const torch::Tensor& left, const torch::Tensor& right);
   const MlpOptions& options() const { return options_; }
 
  private:

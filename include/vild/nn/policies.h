@@ -62,7 +62,8 @@ class SquashedGaussianPolicyImpl : public torch::nn::Module {
  public:
   explicit SquashedGaussianPolicyImpl(const PolicyOptions& options);
   DiagGaussian forward(const torch::Tensor& obs);  // pre-squash Gaussian (mean already tanh-bounded)
-  // Reparameterised sample from noise eps (B, act_dim); antithetic pairs pass -eps.
+  // Reparameterised sample from noise eps (B, act_dim); antithetic pairs pass -eps. eps may hold R rows per
+  // state (R B, act_dim), row r B + i for state i: the network then runs once on the B states.
   SquashedSample SampleWithNoise(const torch::Tensor& obs, const torch::Tensor& eps);
   SquashedSample Sample(const torch::Tensor& obs, at::Generator& gen);
   torch::Tensor Greedy(const torch::Tensor& obs);  // (B, act_dim)
@@ -96,6 +97,7 @@ struct TwinQValues {
 class TwinQImpl : public torch::nn::Module {
  public:
   TwinQImpl(int64_t obs_dim, int64_t act_dim, std::vector<int64_t> hidden, Activation activation);
+  // obs (B, obs_dim) with action (B, act_dim), or (R B, act_dim): row r B + i pairs with state i.
   TwinQValues forward(const torch::Tensor& obs, const torch::Tensor& action);
 
  private:
