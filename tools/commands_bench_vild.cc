@@ -164,7 +164,9 @@ void BenchVildSacStep(const BenchVildArgs& args) {
   auto env = MakeEnv("Humanoid-v2");
   for (const int threads : {1, 2}) {
     Runner r;
-    r.vild = std::make_unique<il::Vild>(demos, il::VildConfig{}, "sac", 1000000, args.seed);
+    il::VildConfig vild_cfg;
+    vild_cfg.update_threads = threads;
+    r.vild = std::make_unique<il::Vild>(demos, vild_cfg, "sac", 1000000, args.seed);
     rl::SacConfig cfg;
     cfg.update_threads = threads;
     r.sac = std::make_unique<rl::Sac>(env->spec(), cfg, args.seed);
@@ -227,7 +229,7 @@ void RunBenchVild(const BenchVildArgs& args) {
   {
     // Humanoid-v2 + SAC: 376-d states, 17-d actions, 256-row replay batch, one call per env step.
     const data::Dataset demos = SyntheticDemos(376, 17, 10, 1000, args.seed);
-    il::Vild v(demos, il::VildConfig{}, "sac", 1000000, args.seed);
+    il::Vild v(demos, il::VildConfig{}, "sac", 1000000, args.seed);  // update_threads 2: the halves on two threads
     const torch::Tensor obs = torch::randn({256, 376}), act = torch::randn({256, 17});
     Split s;
     TimeCall(v, obs, act, 1, s);

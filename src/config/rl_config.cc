@@ -159,7 +159,8 @@ std::vector<Field> VildFields(RlRunConfig& c) {
                           Bind("log_c_init", v.log_c_init), Bind("execution_noise", v.execution_noise),
                           Bind("importance_sampling", v.importance_sampling), Bind("is_proposal", v.is_proposal),
                           Bind("is_draw", v.is_draw), Bind("psi_coef", v.psi_coef), Bind("psi_l2", v.psi_l2),
-                          Bind("posterior_std", v.posterior_std), Bind("split_by_episode", v.split_by_episode)};
+                          Bind("posterior_std", v.posterior_std), Bind("split_by_episode", v.split_by_episode),
+                          BindInt("update_threads", v.update_threads)};
   for (Field& x : f) x.name = "vild." + x.name;
   return f;
 }

@@ -1,6 +1,7 @@
 #include "vild/il/vild.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numeric>
 #include <stdexcept>
@@ -73,6 +74,7 @@ void VildConfig::Validate() const {
   Require(p, psi_l2 >= 0, "psi_l2", psi_l2, ">= 0");
   Require(p, posterior_std == "auto" || posterior_std == "parameter" || posterior_std == "heads", "posterior_std",
           posterior_std, "auto, parameter or heads");
+  Require(p, update_threads == 1 || update_threads == 2, "update_threads", update_threads, "1 or 2");
 }
 
 DemoTensors ToTensors(const data::Dataset& dataset) {
@@ -187,6 +189,7 @@ Vild::Vild(const data::Dataset& demos, const VildConfig& config, const std::stri
   num_k_ = demos_.num_demonstrators();
   total_env_steps_ = total_env_steps;
   on_policy_ = rl_algo != "sac";
+  sharding_ = nn::Sharding{on_policy_ ? 1 : nn::kShards, config_.update_threads > 1};
   laplace_ = config_.noise_model == "laplace";
   const nn::Activation act = nn::ParseActivation(
       config_.activation != "auto" ? config_.activation : (rl_algo == "trpo" ? "tanh" : "relu"));
@@ -256,21 +259,33 @@ torch::Tensor Vild::ErrorTerm(const torch::Tensor& u, const torch::Tensor& a, co
 
 torch::Tensor Vild::PosteriorLoss(const torch::Tensor& obs, const torch::Tensor& u, const torch::Tensor& k,
                                   const torch::Tensor& eps, double entropy_coef, double* mean_std) {
-  const PosteriorImpl::Dist dist = q_psi_->forward(obs, u, k);  // (B, da)
-  if (mean_std != nullptr) *mean_std = dist.log_std.detach().exp().mean().item<double>();
-  // The antithetic pair (+eps, -eps) as one (2B) sample of the stacked distribution.
+  const torch::Tensor c_min = noise_->C(k).detach().min();  // ()
+  torch::Tensor std_sum;
+  const torch::Tensor loss = PosteriorLossPart(obs, u, k, eps, entropy_coef, c_min, obs.size(0), &std_sum);
+  if (mean_std != nullptr) *mean_std = std_sum.item<double>() / static_cast<double>(obs.size(0) * act_dim_);
+  return loss;
+}
+
+torch::Tensor Vild::PosteriorLossPart(const torch::Tensor& obs, const torch::Tensor& u, const torch::Tensor& k,
+                                      const torch::Tensor& eps, double entropy_coef, const torch::Tensor& c_min,
+                                      int64_t batch_rows, torch::Tensor* std_sum) {
+  const PosteriorImpl::Dist dist = q_psi_->forward(obs, u, k);  // (b, da)
+  if (std_sum != nullptr) *std_sum = dist.log_std.detach().exp().sum();
+  // The antithetic pair (+eps, -eps) as one (2b) sample of the stacked distribution.
   const PosteriorImpl::Dist dist2{torch::cat({dist.mean, dist.mean}), torch::cat({dist.log_std, dist.log_std})};
   const auto sample = q_psi_->SampleWithNoise(dist2, torch::cat({eps, -eps}));
-  const torch::Tensor& a = sample.action;        // (2B, da)
-  const torch::Tensor& log_q = sample.log_prob;  // (2B)
+  const torch::Tensor& a = sample.action;        // (2b, da)
+  const torch::Tensor& log_q = sample.log_prob;  // (2b)
   const torch::Tensor u2 = torch::cat({u, u}), k2 = torch::cat({k, k});
-  const torch::Tensor r = RewardFromLogit(reward_net_->Logit(obs, a));  // (2B): both halves on obs; gradient into a
-  const torch::Tensor c = noise_->C(k2).detach();                        // (2B, da)
+  const torch::Tensor r = RewardFromLogit(reward_net_->Logit(obs, a));  // (2b): both halves on obs; gradient into a
+  const torch::Tensor c = noise_->C(k2).detach();                       // (2b, da)
   const double da = static_cast<double>(act_dim_);
-  const torch::Tensor objective = (r.mean() - entropy_coef * log_q.mean()) / da / config_.psi_coef;
+  const double pair_rows = 2.0 * static_cast<double>(batch_rows);  // the batch's means run over its 2B pair rows
+  const torch::Tensor objective = (r.sum() - entropy_coef * log_q.sum()) / pair_rows / da / config_.psi_coef;
   // x min(c): the error term keeps a roughly constant size as the c_k shrink.
-  const torch::Tensor loss = (-objective + ErrorTerm(u2, a, c).mean()) * c.min();
-  const torch::Tensor l2 = config_.psi_l2 * (dist.mean.pow(2).mean() + dist.log_std.pow(2).mean());
+  const torch::Tensor loss = (-objective + ErrorTerm(u2, a, c).sum() / (pair_rows * da)) * c_min;
+  const torch::Tensor l2 =
+      config_.psi_l2 * (dist.mean.pow(2).sum() + dist.log_std.pow(2).sum()) / (static_cast<double>(batch_rows) * da);
   return loss + l2;
 }
 
@@ -279,13 +294,25 @@ PosteriorStep Vild::UpdatePosterior(const torch::Tensor& index, double entropy_c
   const torch::Tensor u = demos_.actions.index_select(0, index);  // (B, da)
   const torch::Tensor k = demos_.k.index_select(0, index);        // (B)
   const torch::Tensor eps = at::randn({index.size(0), act_dim_}, gen_, torch::kFloat32);  // (B, da)
+  const torch::Tensor c_min = noise_->C(k).detach().min();  // () over the whole batch, like the means
+  const int64_t b = index.size(0);
   nn::FrozenParameters frozen(*reward_net_);  // r_phi is a constant here (the reference computes and discards its grads)
-  PosteriorStep step;
-  const torch::Tensor loss = PosteriorLoss(obs, u, k, eps, entropy_coef, &step.mean_std);
+  std::array<torch::Tensor, 2> std_sum, loss_part;
   posterior_opt_->zero_grad();
-  loss.backward();
+  nn::ShardedBackward(sharding_, q_psi_->parameters(), [&](int s) {
+    const auto [lo, hi] = nn::ShardRows(b, s, sharding_.shards);
+    const auto i = static_cast<size_t>(s);
+    loss_part[i] = PosteriorLossPart(obs.slice(0, lo, hi), u.slice(0, lo, hi), k.slice(0, lo, hi),
+                                     eps.slice(0, lo, hi), entropy_coef, c_min, b, &std_sum[i]);
+    return loss_part[i];
+  });
   posterior_opt_->step();
-  step.loss = loss.item<double>();
+  PosteriorStep step;
+  for (int s = 0; s < sharding_.shards; ++s) {
+    step.loss += loss_part[static_cast<size_t>(s)].item<double>();
+    step.mean_std += std_sum[static_cast<size_t>(s)].item<double>();
+  }
+  step.mean_std /= static_cast<double>(b * act_dim_);
   return step;
 }
 
@@ -370,27 +397,10 @@ IsBatch Vild::ImportanceSample() {
 
 double Vild::UpdateReward(const torch::Tensor& demo_obs, const torch::Tensor& demo_actions, const torch::Tensor& weight,
                           const torch::Tensor& agent_obs, const torch::Tensor& agent_actions, VildMetrics* metrics) {
-  reward_opt_->zero_grad();  // also drops what the q_psi step wrote into r_phi
-  const torch::Tensor d_demo = reward_net_->Logit(demo_obs, demo_actions);     // (B)
-  const torch::Tensor d_agent = reward_net_->Logit(agent_obs, agent_actions);  // (F)
-  torch::Tensor loss;
-  if (config_.loss == "linear") {
-    // max_phi E_demo[w r] - E_agent[r] (the IS gradient of H, §1.8)
-    const torch::Tensor r_demo = config_.reward_bound * torch::sigmoid(d_demo);
-    const torch::Tensor r_agent = config_.reward_bound * torch::sigmoid(d_agent);
-    loss = -((weight * r_demo).mean() - r_agent.mean());
-  } else {
-    // Eq. (36): demo label 1, agent label 0 (swapped with negative rewards); weights only for IS modes 1 and 2.
-    const double demo_label = config_.negative_reward ? 0.0 : 1.0;
-    const bool weighted = config_.importance_sampling == "truncated" || config_.importance_sampling == "untruncated";
-    auto bce = torch::nn::functional::BinaryCrossEntropyWithLogitsFuncOptions();
-    if (weighted) bce = bce.weight(weight);
-    loss = torch::nn::functional::binary_cross_entropy_with_logits(d_demo, torch::full_like(d_demo, demo_label), bce) +
-           torch::nn::functional::binary_cross_entropy_with_logits(d_agent, torch::full_like(d_agent, 1 - demo_label));
-  }
-  torch::Tensor gp = torch::zeros({});
+  // WGAN-GP inputs: per-row mixes of (s, a~) and agent (s, a); the larger batch is cut to the smaller by a
+  // permutation. Drawn before the batch is cut into halves, so the halves share one draw.
+  torch::Tensor mix;  // (n, ds + da)
   if (config_.gp_lambda > 0) {
-    // WGAN-GP on per-row mixes of (s, a~) and agent (s, a); the larger batch is cut to the smaller by a permutation.
     torch::Tensor real = torch::cat({demo_obs, demo_actions}, 1).detach();    // (B, ds + da)
     torch::Tensor fake = torch::cat({agent_obs, agent_actions}, 1).detach();  // (F, ds + da)
     const int64_t n = std::min(real.size(0), fake.size(0));
@@ -400,27 +410,75 @@ double Vild::UpdateReward(const torch::Tensor& demo_obs, const torch::Tensor& de
       fake = fake.index_select(0, torch::randperm(fake.size(0), gen_, torch::kLong).slice(0, 0, n));
     }
     const torch::Tensor alpha = at::rand({n, 1}, gen_, torch::kFloat32);  // (n, 1)
-    const torch::Tensor mix = alpha * real + (1 - alpha) * fake;         // (n, ds + da)
-    // Gradient of D's full output at the mixes, by the chain rule as ordinary ops (one backward pass for gp).
-    const auto [d, grad_d] = reward_net_->LogitAndInputGrad(mix);  // (n), (n, ds + da)
-    torch::Tensor grad = grad_d;                                    // (n, ds + da)
-    if (config_.loss == "linear") {  // D = bound * sigmoid(d)
-      const torch::Tensor sig = torch::sigmoid(d);
-      grad = (config_.reward_bound * sig * (1 - sig)).unsqueeze(1) * grad_d;
-    }
-    gp = config_.gp_lambda * (grad.norm(2, 1) - config_.gp_center).pow(2).mean();
+    mix = alpha * real + (1 - alpha) * fake;
   }
-  (loss + gp).backward();
+  const int64_t b = demo_obs.size(0), f = agent_obs.size(0), n = mix.defined() ? mix.size(0) : 0;
+  const double bd = static_cast<double>(b), fd = static_cast<double>(f);
+  const bool linear = config_.loss == "linear";
+  const double demo_label = config_.negative_reward ? 0.0 : 1.0;  // log-sigmoid: swapped with negative rewards
+  const bool weighted = config_.importance_sampling == "truncated" || config_.importance_sampling == "untruncated";
+  std::array<torch::Tensor, 2> loss_part, gp_part, demo_r, agent_r;  // () each, this half's share
+  reward_opt_->zero_grad();  // also drops what the q_psi step wrote into r_phi
+  nn::ShardedBackward(sharding_, reward_net_->parameters(), [&](int s) {
+    const auto i = static_cast<size_t>(s);
+    const auto [dlo, dhi] = nn::ShardRows(b, s, sharding_.shards);
+    const auto [alo, ahi] = nn::ShardRows(f, s, sharding_.shards);
+    const torch::Tensor w = weight.slice(0, dlo, dhi);                                                     // (b_s)
+    const torch::Tensor d_demo = reward_net_->Logit(demo_obs.slice(0, dlo, dhi), demo_actions.slice(0, dlo, dhi));
+    const torch::Tensor d_agent = reward_net_->Logit(agent_obs.slice(0, alo, ahi), agent_actions.slice(0, alo, ahi));
+    if (linear) {
+      // max_phi E_demo[w r] - E_agent[r] (the IS gradient of H, §1.8)
+      const torch::Tensor r_demo = config_.reward_bound * torch::sigmoid(d_demo);
+      const torch::Tensor r_agent = config_.reward_bound * torch::sigmoid(d_agent);
+      loss_part[i] = -((w * r_demo).sum() / bd - r_agent.sum() / fd);
+    } else {
+      // Eq. (36): demo label 1, agent label 0; weights only for IS modes 1 and 2. Means over each batch.
+      namespace F = torch::nn::functional;
+      auto bce = F::BinaryCrossEntropyWithLogitsFuncOptions().reduction(torch::kSum);
+      auto bce_demo = bce;
+      if (weighted) bce_demo = bce_demo.weight(w);
+      loss_part[i] = F::binary_cross_entropy_with_logits(d_demo, torch::full_like(d_demo, demo_label), bce_demo) / bd +
+                     F::binary_cross_entropy_with_logits(d_agent, torch::full_like(d_agent, 1 - demo_label), bce) / fd;
+    }
+    torch::Tensor gp = torch::zeros({});
+    if (n > 0) {
+      const auto [glo, ghi] = nn::ShardRows(n, s, sharding_.shards);
+      // Gradient of D's full output at the mixes, by the chain rule as ordinary ops (one backward pass for gp).
+      const auto [d, grad_d] = reward_net_->LogitAndInputGrad(mix.slice(0, glo, ghi));  // (n_s), (n_s, ds + da)
+      torch::Tensor grad = grad_d;
+      if (linear) {  // D = bound * sigmoid(d)
+        const torch::Tensor sig = torch::sigmoid(d);
+        grad = (config_.reward_bound * sig * (1 - sig)).unsqueeze(1) * grad_d;
+      }
+      gp = config_.gp_lambda * (grad.norm(2, 1) - config_.gp_center).pow(2).sum() / static_cast<double>(n);
+    }
+    gp_part[i] = gp.detach();
+    {
+      torch::NoGradGuard no_grad;
+      demo_r[i] = (w * RewardFromLogit(d_demo)).sum() / bd;
+      agent_r[i] = RewardFromLogit(d_agent).sum() / fd;
+    }
+    const torch::Tensor total = loss_part[i] + gp;
+    loss_part[i] = loss_part[i].detach();
+    return total;
+  });
   reward_opt_->step();
+  double loss = 0.0, gp = 0.0, demo_reward = 0.0, agent_reward = 0.0;
+  for (int s = 0; s < sharding_.shards; ++s) {
+    const auto i = static_cast<size_t>(s);
+    loss += loss_part[i].item<double>();
+    gp += gp_part[i].item<double>();
+    demo_reward += demo_r[i].item<double>();
+    agent_reward += agent_r[i].item<double>();
+  }
   if (metrics != nullptr) {
-    torch::NoGradGuard no_grad;
-    metrics->reward_loss = loss.item<double>();
-    metrics->gradient_penalty = gp.item<double>();
-    metrics->demo_reward = (weight * RewardFromLogit(d_demo)).mean().item<double>();
-    metrics->agent_reward = RewardFromLogit(d_agent).mean().item<double>();
+    metrics->reward_loss = loss;
+    metrics->gradient_penalty = gp;
+    metrics->demo_reward = demo_reward;
+    metrics->agent_reward = agent_reward;
     metrics->is_weight_mean = weight.mean().item<double>();
   }
-  return loss.item<double>();
+  return loss;
 }
 
 VildMetrics Vild::DiscriminatorCall(const torch::Tensor& agent_obs, const torch::Tensor& agent_actions,

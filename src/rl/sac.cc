@@ -2,11 +2,14 @@
 
 #include "internal.h"
 
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <sstream>
 #include <stdexcept>
 #include <utility>
+
+#include "vild/nn/sharded.h"
 
 namespace vild::rl {
 
@@ -123,90 +126,86 @@ void Sac::Observe(const double* obs, const double* action, double reward, const 
 
 std::optional<SacMetrics> Sac::MaybeUpdate(int64_t total_steps) {
   if (total_steps < config_.update_after || replay_.size() == 0) return std::nullopt;
-  if (!reward_fn_ || config_.update_threads < 2) return Update(SampleBatch());
-  // The hook and the target pass share no state (the hook draws from its own generators), so running them
-  // side by side gives the numbers of running them in turn.
-  ReplayBatch batch = replay_.Sample(config_.batch_size, gen_);
-  const double alpha = log_alpha_.exp().item<double>();
-  torch::Tensor next_soft_value;  // (2B)
-  if (!pool_) pool_ = std::make_unique<ThreadPool>(2);
-  pool_->ParallelFor(2, [&](int task) {
-    if (task == 0) {
-      ApplyRewardFn(batch);
-    } else {
-      next_soft_value = NextSoftValue(batch, alpha);
-    }
-  });
-  return Update(batch, next_soft_value);
+  return Update(SampleBatch());
 }
 
 ReplayBatch Sac::SampleBatch() {
   ReplayBatch batch = replay_.Sample(config_.batch_size, gen_);
-  ApplyRewardFn(batch);
-  return batch;
-}
-
-void Sac::ApplyRewardFn(ReplayBatch& batch) {
-  if (!reward_fn_) return;
-  torch::NoGradGuard no_grad;  // the reward model is a fixed function for the RL step
-  torch::Tensor r = reward_fn_(batch.obs, batch.action, batch.next_obs);  // (B)
-  if (r.numel() != batch.size()) {
-    throw std::invalid_argument("Sac: the reward hook returned " + std::to_string(r.numel()) +
-                                " values for a batch of " + std::to_string(batch.size()));
+  if (reward_fn_) {
+    torch::NoGradGuard no_grad;  // the reward model is a fixed function for the RL step
+    torch::Tensor r = reward_fn_(batch.obs, batch.action, batch.next_obs);  // (B)
+    if (r.numel() != batch.size()) {
+      throw std::invalid_argument("Sac: the reward hook returned " + std::to_string(r.numel()) +
+                                  " values for a batch of " + std::to_string(batch.size()));
+    }
+    batch.reward = r.detach().reshape({batch.size()}).to(torch::kFloat32);
   }
-  batch.reward = r.detach().reshape({batch.size()}).to(torch::kFloat32);
-}
-
-torch::Tensor Sac::Noise(int64_t rows) {
-  const torch::Tensor eps = at::randn({rows, act_dim_}, gen_, torch::kFloat32);  // (B, act_dim)
-  return config_.antithetic ? torch::cat({eps, -eps}) : eps;                     // (2B, act_dim)
+  return batch;
 }
 
 torch::Tensor Sac::Pair(const torch::Tensor& x) const { return config_.antithetic ? torch::cat({x, x}) : x; }
 
-torch::Tensor Sac::NextSoftValue(const ReplayBatch& batch, double alpha) {
-  torch::NoGradGuard no_grad;
-  // The antithetic halves share their states: the networks' state parts run once on the B rows.
-  const nn::SquashedSample next = target_policy_->SampleWithNoise(batch.next_obs, Noise(batch.size()));  // (2B, da)
-  const nn::TwinQValues next_q = target_critic_->forward(batch.next_obs, next.action);  // q1, q2: (2B)
-  return torch::min(next_q.q1, next_q.q2) - alpha * next.log_prob;                     // (2B)
-}
-
-SacMetrics Sac::Update(const ReplayBatch& batch) { return Update(batch, NextSoftValue(batch, alpha())); }
-
-SacMetrics Sac::Update(const ReplayBatch& batch, const torch::Tensor& next_soft_value) {
+SacMetrics Sac::Update(const ReplayBatch& batch) {
   const int64_t b = batch.size();
   // The entropy coefficient is a constant in the critic and actor losses; it moves only in its own step.
   const double alpha = log_alpha_.exp().item<double>();
+  // Every draw first, in a fixed order, so that the two half-batches (nn/sharded.h) see the same noise as one.
+  const torch::Tensor eps_next = at::randn({b, act_dim_}, gen_, torch::kFloat32);   // (B, act_dim)
+  const torch::Tensor eps_actor = at::randn({b, act_dim_}, gen_, torch::kFloat32);  // (B, act_dim)
+  const double rows = static_cast<double>(config_.antithetic ? 2 * b : b);          // the losses' mean is over these
+  auto noise = [&](const torch::Tensor& eps) { return config_.antithetic ? torch::cat({eps, -eps}) : eps; };
+  const nn::Sharding sharding{nn::kShards, config_.update_threads > 1};
 
   // --- Critic: soft TD target, with the next action from the TARGET policy, antithetic pairs stacked ---
-  torch::Tensor target;  // (2B)
-  {
-    torch::NoGradGuard no_grad;
-    target = Pair(batch.reward) + config_.gamma * Pair(batch.mask) * next_soft_value;  // (2B)
-  }
-  const nn::TwinQValues q = critic_->forward(batch.obs, batch.action);  // q1, q2: (B)
-  // Q(s, a) is the same for both antithetic halves: repeating the (B) values equals a (2B) forward pass.
-  const torch::Tensor critic_loss = torch::mse_loss(Pair(q.q1), target) + torch::mse_loss(Pair(q.q2), target);
+  std::array<torch::Tensor, nn::kShards> q1_sum;  // () per shard, for the metric
   critic_opt_->zero_grad();
-  critic_loss.backward();
+  std::array<double, nn::kShards> critic_part{};
+  nn::ShardedBackward(sharding, critic_->parameters(), [&](int s) {
+    const auto [lo, hi] = nn::ShardRows(b, s, sharding.shards);
+    torch::Tensor target;  // (2b_s)
+    {
+      torch::NoGradGuard no_grad;
+      const torch::Tensor next_obs = batch.next_obs.slice(0, lo, hi);  // (b_s, obs_dim)
+      // The antithetic halves share their states: the networks' state parts run once on the b_s rows.
+      const nn::SquashedSample next = target_policy_->SampleWithNoise(next_obs, noise(eps_next.slice(0, lo, hi)));
+      const nn::TwinQValues next_q = target_critic_->forward(next_obs, next.action);  // q1, q2: (2b_s)
+      const torch::Tensor soft_v = torch::min(next_q.q1, next_q.q2) - alpha * next.log_prob;
+      target = Pair(batch.reward.slice(0, lo, hi)) + config_.gamma * Pair(batch.mask.slice(0, lo, hi)) * soft_v;
+    }
+    const nn::TwinQValues q = critic_->forward(batch.obs.slice(0, lo, hi), batch.action.slice(0, lo, hi));
+    // Q(s, a) is the same for both antithetic halves: repeating the (b_s) values equals a (2b_s) forward pass.
+    const auto sum = torch::Reduction::Sum;
+    const torch::Tensor loss = (torch::mse_loss(Pair(q.q1), target, sum) + torch::mse_loss(Pair(q.q2), target, sum)) /
+                               rows;  // its share of MSE(Q1) + MSE(Q2)
+    q1_sum[static_cast<size_t>(s)] = q.q1.detach().sum();
+    critic_part[static_cast<size_t>(s)] = loss.item<double>();
+    return loss;
+  });
   critic_opt_->step();
   nn::SoftUpdate(*target_critic_, *critic_, config_.tau);
 
   // --- Actor: maximise Q1 - alpha log pi on reparameterised antithetic samples, plus a small L2 term ---
-  torch::Tensor actor_loss, log_pi;  // (), (2B)
+  std::array<torch::Tensor, nn::kShards> log_pi_part;  // (2b_s) each
+  std::array<double, nn::kShards> actor_part{};
   {
     const nn::FrozenParameters critic_off(*critic_);  // the actor's gradient flows through Q1 into the action only
-    const nn::SquashedSample pi = policy_->SampleWithNoise(batch.obs, Noise(b));  // action (2B, act_dim)
-    const torch::Tensor q1_pi = critic_->forward(batch.obs, pi.action).q1;        // (2B)
-    const torch::Tensor l2 = pi.mean.pow(2).mean() + pi.log_std.pow(2).mean();    // (), mu is the tanh mean
-    actor_loss = -(q1_pi - alpha * pi.log_prob).mean() + config_.policy_l2 * l2;  // ()
     actor_opt_->zero_grad();
-    actor_loss.backward();
+    nn::ShardedBackward(sharding, policy_->parameters(), [&](int s) {
+      const auto [lo, hi] = nn::ShardRows(b, s, sharding.shards);
+      const torch::Tensor obs = batch.obs.slice(0, lo, hi);                                       // (b_s, obs_dim)
+      const nn::SquashedSample pi = policy_->SampleWithNoise(obs, noise(eps_actor.slice(0, lo, hi)));  // (2b_s, da)
+      const torch::Tensor q1_pi = critic_->forward(obs, pi.action).q1;                             // (2b_s)
+      // mu is the tanh mean; both it and log sigma are means over (rows, act_dim)
+      const torch::Tensor l2 = (pi.mean.pow(2).sum() + pi.log_std.pow(2).sum()) / static_cast<double>(act_dim_);
+      const torch::Tensor loss = (-(q1_pi - alpha * pi.log_prob).sum() + config_.policy_l2 * l2) / rows;  // ()
+      log_pi_part[static_cast<size_t>(s)] = pi.log_prob.detach();
+      actor_part[static_cast<size_t>(s)] = loss.item<double>();
+      return loss;
+    });
     actor_opt_->step();
-    log_pi = pi.log_prob.detach();  // (2B)
   }
   nn::SoftUpdate(*target_policy_, *policy_, config_.tau);
+  const torch::Tensor log_pi = sharding.shards == 1 ? log_pi_part[0] : torch::cat({log_pi_part[0], log_pi_part[1]});
 
   // --- Entropy coefficient: raise alpha when the policy's entropy -log pi falls below the target ---
   const torch::Tensor alpha_loss = -(log_alpha_ * (log_pi + target_entropy_)).mean();  // ()
@@ -216,11 +215,13 @@ SacMetrics Sac::Update(const ReplayBatch& batch, const torch::Tensor& next_soft_
   ++num_updates_;
 
   SacMetrics m;
-  m.critic_loss = critic_loss.item<double>();
-  m.actor_loss = actor_loss.item<double>();
+  for (int s = 0; s < sharding.shards; ++s) {
+    m.critic_loss += critic_part[static_cast<size_t>(s)];
+    m.actor_loss += actor_part[static_cast<size_t>(s)];
+    m.q1_mean += q1_sum[static_cast<size_t>(s)].item<double>() / static_cast<double>(b);
+  }
   m.ent_coef = alpha;
   m.ent_coef_loss = alpha_loss.item<double>();
-  m.q1_mean = q.q1.mean().item<double>();
   m.log_prob_mean = log_pi.mean().item<double>();
   return m;
 }

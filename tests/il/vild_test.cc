@@ -156,6 +156,89 @@ TEST(RewardLossTest, LinearAndLogSigmoidEqualHandValuesWithZeroNet) {
   }
 }
 
+// With SAC the q_psi and reward steps form their gradient from two half-batches (nn/sharded.h). Against the
+// one-piece steps of an on-policy Vild with the same parameters and generator state: the same parameters after
+// a step and the same metrics, to 1e-5 (odd batch sizes, IS weights, both losses).
+void CopyState(Vild& from, Vild& to) {
+  torch::NoGradGuard no_grad;
+  auto copy = [](torch::nn::Module& a, torch::nn::Module& b) {
+    const auto pa = a.parameters(), pb = b.parameters();
+    ASSERT_EQ(pa.size(), pb.size());
+    for (size_t i = 0; i < pa.size(); ++i) pb[i].copy_(pa[i]);
+  };
+  copy(*from.reward_net(), *to.reward_net());
+  copy(*from.q_psi(), *to.q_psi());
+  copy(*from.noise_model(), *to.noise_model());
+  to.generator().set_state(from.generator().get_state());
+}
+
+double MaxRelativeDiff(torch::nn::Module& a, torch::nn::Module& b) {
+  const auto pa = a.parameters(), pb = b.parameters();
+  double worst = 0.0;
+  for (size_t i = 0; i < pa.size(); ++i) {
+    const double scale = std::max(1e-3, pa[i].abs().max().item<double>());
+    worst = std::max(worst, (pa[i] - pb[i]).abs().max().item<double>() / scale);
+  }
+  return worst;
+}
+
+TEST(VildShardedTest, HalfBatchStepsEqualOnePieceStepsTo1e5) {
+  for (const std::string loss : {"linear", "log-sigmoid"}) {
+    VildConfig cfg;
+    cfg.loss = loss;
+    cfg.activation = "relu";
+    cfg.posterior_std = "parameter";  // the same q_psi in both modes
+    cfg.batch_size = 7;
+    Vild whole(TinyDemos(3, 6, 2), cfg, "trpo", 1000, 3);
+    Vild halves(TinyDemos(3, 6, 2), cfg, "sac", 1000, 3);
+    {
+      torch::NoGradGuard no_grad;
+      auto gen = at::detail::createCPUGenerator(9);
+      for (auto& p : whole.reward_net()->parameters()) p.uniform_(-1, 1, gen);  // not the x0.1 output scale
+    }
+    CopyState(whole, halves);
+    const torch::Tensor index = torch::tensor({0, 4, 7, 9, 12, 15, 17}, torch::kLong);
+    const PosteriorStep qa = whole.UpdatePosterior(index, 1e-4), qb = halves.UpdatePosterior(index, 1e-4);
+    EXPECT_NEAR(qa.loss, qb.loss, 1e-5 * std::max(1.0, std::abs(qa.loss))) << loss;
+    EXPECT_NEAR(qa.mean_std, qb.mean_std, 1e-6) << loss;
+    EXPECT_LT(MaxRelativeDiff(*whole.q_psi(), *halves.q_psi()), 1e-5) << loss;
+
+    torch::manual_seed(2);
+    const torch::Tensor ds = torch::randn({7, 1}), da = torch::randn({7, 2}), w = torch::rand({7});
+    const torch::Tensor as = torch::randn({5, 1}), aa = torch::randn({5, 2});
+    CopyState(whole, halves);
+    VildMetrics ma, mb;
+    whole.UpdateReward(ds, da, w, as, aa, &ma);
+    halves.UpdateReward(ds, da, w, as, aa, &mb);
+    EXPECT_LT(MaxRelativeDiff(*whole.reward_net(), *halves.reward_net()), 1e-5) << loss;
+    EXPECT_NEAR(ma.reward_loss, mb.reward_loss, 1e-5) << loss;
+    EXPECT_NEAR(ma.gradient_penalty, mb.gradient_penalty, 1e-5 * std::max(1.0, ma.gradient_penalty)) << loss;
+    EXPECT_NEAR(ma.demo_reward, mb.demo_reward, 1e-5) << loss;
+    EXPECT_NEAR(ma.agent_reward, mb.agent_reward, 1e-5) << loss;
+  }
+}
+
+// update_threads only decides whether the halves run side by side: 1 and 2 give the same numbers, bit for bit.
+TEST(VildShardedTest, OneAndTwoUpdateThreadsGiveIdenticalCallsFor20Calls) {
+  std::vector<std::vector<double>> runs;
+  for (const int threads : {1, 2}) {
+    VildConfig cfg;
+    cfg.update_threads = threads;
+    cfg.batch_size = 16;
+    Vild v(TinyDemos(3, 40, 2), cfg, "sac", 1000, 5);
+    torch::manual_seed(1);
+    const torch::Tensor obs = torch::randn({32, 1}), act = torch::randn({32, 2});
+    std::vector<double> out;
+    for (int i = 0; i < 20; ++i) {
+      const VildMetrics m = v.DiscriminatorCall(obs, act, i, 0.2);
+      out.insert(out.end(), {m.posterior_loss, m.noise_loss, m.reward_loss, m.gradient_penalty, m.demo_reward});
+    }
+    for (const auto& q : v.Quality()) out.insert(out.end(), q.c.begin(), q.c.end());
+    runs.push_back(out);
+  }
+  EXPECT_EQ(runs[0], runs[1]);
+}
+
 TEST(NoiseModelTest, OmegaAloneConvergesToEachDemonstratorsResidualVarianceWithin2Percent) {
   VildConfig cfg;
   const int64_t k_count = 3, n = 512, da = 2;

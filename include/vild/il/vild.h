@@ -16,6 +16,7 @@
 #include "vild/data/dataset.h"
 #include "vild/nn/mlp.h"
 #include "vild/nn/policies.h"
+#include "vild/nn/sharded.h"
 
 namespace vild::il {
 
@@ -46,6 +47,9 @@ struct VildConfig {
   double psi_l2 = 1e-3;          // q_psi's L2 on its mean and log-std
   std::string posterior_std = "auto";  // parameter (on-policy) | heads (SAC) | auto: from the RL algorithm
   bool split_by_episode = false;       // K = N: one demonstrator per episode (demonstrators unknown, §1.7)
+  // With SAC, the q_psi and reward steps cut their batch into two halves (nn/sharded.h); 2: the halves run on two
+  // threads, 1: in turn (the same numbers). On-policy runs keep one piece.
+  int update_threads = 2;
   void Validate() const;               // throws std::invalid_argument naming the field and value
 };
 
@@ -173,6 +177,12 @@ class Vild {
                               const torch::Tensor& eps, double entropy_coef, double* mean_std = nullptr);
   torch::Tensor NoiseLoss(const torch::Tensor& u, const torch::Tensor& a, const torch::Tensor& k);
 
+  // One half-batch's share of PosteriorLoss: its means run over the whole batch of batch_rows rows, with the
+  // whole batch's min(c); std_sum (if given) receives the sum of its rows' pre-tanh sigma.
+  torch::Tensor PosteriorLossPart(const torch::Tensor& obs, const torch::Tensor& u, const torch::Tensor& k,
+                                  const torch::Tensor& eps, double entropy_coef, const torch::Tensor& c_min,
+                                  int64_t batch_rows, torch::Tensor* std_sum);
+
   std::vector<DemonstratorQuality> Quality() const;
   const VildConfig& config() const { return config_; }
   const DemoTensors& demos() const { return demos_; }
@@ -195,6 +205,7 @@ class Vild {
   int64_t total_env_steps_;
   bool on_policy_;
   bool laplace_;
+  nn::Sharding sharding_;  // two halves with SAC (update_threads: on two threads), one piece on-policy
   at::Generator gen_;
   Rng rng_;  // importance-sampling draws (scalar index arithmetic)
   RewardNet reward_net_{nullptr};

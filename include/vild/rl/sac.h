@@ -14,7 +14,6 @@
 
 #include "vild/core/rng.h"
 #include "vild/env/env.h"
-#include "vild/env/thread_pool.h"
 #include "vild/nn/policies.h"
 #include "vild/rl/replay_buffer.h"
 #include "vild/rl/reward_fn.h"
@@ -38,8 +37,8 @@ struct SacConfig {
   bool timeout_as_terminal = false;          // true: time-limit ends do not bootstrap (the reference code)
   std::vector<int64_t> hidden = {100, 100};  // hidden widths of the policy and of each Q net
   std::string activation = "relu";           // hidden activation: "relu" or "tanh"
-  // 2: with a reward hook, the target's next-state pass runs on a second thread while the hook (VILD's
-  // discriminator call) runs; 1: one after the other. The numbers are the same either way.
+  // Each update cuts its batch into two halves (nn/sharded.h); 2: the halves run on two threads, 1: in turn.
+  // The numbers are the same either way.
   int update_threads = 2;
   void Validate() const;                     // throws std::invalid_argument naming the field and value
 };
@@ -97,16 +96,8 @@ class Sac {
   at::Generator& generator() { return gen_; }
 
  private:
-  // (B, act_dim) noise, or its antithetic pair stacked along the batch: (2B, act_dim).
-  torch::Tensor Noise(int64_t rows);
   // x repeated to match Noise(): (B, ...) -> (2B, ...) when antithetic.
   torch::Tensor Pair(const torch::Tensor& x) const;
-  // The reward hook applied to a sampled batch (if set).
-  void ApplyRewardFn(ReplayBatch& batch);
-  // min(Q1', Q2') - alpha log pi' at the next states, the next action from the target policy: (2B). It needs
-  // no reward, so it can run while the reward hook does.
-  torch::Tensor NextSoftValue(const ReplayBatch& batch, double alpha);
-  SacMetrics Update(const ReplayBatch& batch, const torch::Tensor& next_soft_value);
 
   EnvSpec spec_;
   SacConfig config_;
@@ -126,7 +117,6 @@ class Sac {
   ReplayBuffer replay_;
   RewardFn reward_fn_;
   torch::Tensor obs_scratch_;  // (1, obs_dim) f32, reused by Act
-  std::unique_ptr<ThreadPool> pool_;  // update_threads = 2: the caller plus one worker
   int64_t num_steps_ = 0;
   int64_t num_updates_ = 0;
 };

@@ -1,0 +1,34 @@
+#pragma once
+// Two-way data parallelism for the off-policy updates (SAC, VILD-SAC): a batch is cut into two halves whose
+// losses and gradients are formed independently, on two threads when both cores are free, and summed in a fixed
+// order. The numbers depend on the cut, never on the threads: one thread runs the two halves in turn.
+
+#include <functional>
+#include <vector>
+
+#include <torch/torch.h>
+
+namespace vild::nn {
+
+inline constexpr int kShards = 2;  // the off-policy updates' halves
+
+// How a batch is cut: `shards` (1 or 2) parts, run on the process's update thread pool (the caller plus one
+// worker) when `parallel` and shards is 2, else in turn.
+struct Sharding {
+  int shards = 1;
+  bool parallel = false;
+};
+
+// Runs fn(0) … fn(shards - 1), each with autograd on; calls from several threads at once are serialised.
+void RunShards(const Sharding& sharding, const std::function<void(int)>& fn);
+
+// Rows [begin, end) of shard s of n rows cut into `shards` parts: the first half, then the rest.
+std::pair<int64_t, int64_t> ShardRows(int64_t n, int shard, int shards);
+
+// The gradients of the sum of loss_fn(s) over the shards with respect to `params`, each loss and its gradient
+// formed on its shard's thread (loss_fn(s) must already carry its share of the batch mean), summed in shard
+// order into params' .grad (ready for an optimizer step).
+void ShardedBackward(const Sharding& sharding, const std::vector<torch::Tensor>& params,
+                     const std::function<torch::Tensor(int)>& loss_fn);
+
+}  // namespace vild::nn

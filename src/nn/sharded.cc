@@ -1,0 +1,60 @@
+#include "vild/nn/sharded.h"
+
+#include <array>
+#include <mutex>
+#include <stdexcept>
+#include <string>
+
+#include "vild/env/thread_pool.h"
+
+namespace vild::nn {
+
+void RunShards(const Sharding& sharding, const std::function<void(int)>& fn) {
+  if (sharding.shards != 1 && sharding.shards != 2) {
+    throw std::invalid_argument("RunShards: shards must be 1 or 2, got " + std::to_string(sharding.shards));
+  }
+  auto task = [&fn](int s) {
+    torch::AutoGradMode grad_on(true);  // grad mode is per thread: the worker does not inherit the caller's
+    fn(s);
+  };
+  if (!sharding.parallel || sharding.shards == 1) {
+    for (int s = 0; s < sharding.shards; ++s) task(s);
+    return;
+  }
+  static ThreadPool pool(2);
+  static std::mutex mutex;  // one batch at a time on the pool
+  const std::lock_guard<std::mutex> lock(mutex);
+  pool.ParallelFor(2, task);
+}
+
+std::pair<int64_t, int64_t> ShardRows(int64_t n, int shard, int shards) {
+  if (shards == 1) return {0, n};
+  const int64_t half = n / 2;
+  return shard == 0 ? std::make_pair(int64_t{0}, half) : std::make_pair(half, n);
+}
+
+void ShardedBackward(const Sharding& sharding, const std::vector<torch::Tensor>& params,
+                     const std::function<torch::Tensor(int)>& loss_fn) {
+  std::array<std::vector<torch::Tensor>, 2> grads;
+  RunShards(sharding, [&](int s) {
+    const torch::Tensor loss = loss_fn(s);  // ()
+    if (!loss.requires_grad()) return;      // an empty shard (a batch of one row)
+    grads[static_cast<size_t>(s)] = torch::autograd::grad({loss}, params, /*grad_outputs=*/{},
+                                                          /*retain_graph=*/false, /*create_graph=*/false,
+                                                          /*allow_unused=*/true);
+  });
+  torch::NoGradGuard no_grad;
+  for (size_t i = 0; i < params.size(); ++i) {
+    torch::Tensor g;
+    for (int s = 0; s < sharding.shards; ++s) {
+      const torch::Tensor& gs = grads[static_cast<size_t>(s)][i];
+      if (gs.defined()) g = g.defined() ? g + gs : gs;
+    }
+    torch::Tensor p = params[i];
+    if (!g.defined()) g = torch::zeros_like(params[i]);
+    if (g.is_view()) g = g.clone();  // the optimizers' zero_grad detaches .grad in place, which a view forbids
+    p.mutable_grad() = g;
+  }
+}
+
+}  // namespace vild::nn
