@@ -123,7 +123,7 @@ std::vector<Field> AlgoFields(RlRunConfig& c) {
             Bind("entropy_coef", t.entropy_coef), Bind("value_lr", t.value_lr), BindInt("value_epochs", t.value_epochs),
             BindInt("value_batch", t.value_batch), Bind("hidden", t.hidden), Bind("activation", t.activation),
             Bind("log_std_init", t.log_std_init), Bind("timeout_as_terminal", t.timeout_as_terminal),
-            Bind("fisher", t.fisher)};
+            Bind("fisher", t.fisher), BindInt("update_threads", t.update_threads)};
   }
   if (c.algo == "ppo") {
     rl::PpoConfig& p = c.agent.ppo;
@@ -131,7 +131,7 @@ std::vector<Field> AlgoFields(RlRunConfig& c) {
             Bind("clip", p.clip), BindInt("max_epochs", p.max_epochs), Bind("target_kl", p.target_kl),
             Bind("entropy_coef", p.entropy_coef), Bind("policy_lr", p.policy_lr), Bind("value_lr", p.value_lr),
             Bind("hidden", p.hidden), Bind("activation", p.activation), Bind("log_std_init", p.log_std_init),
-            Bind("timeout_as_terminal", p.timeout_as_terminal)};
+            Bind("timeout_as_terminal", p.timeout_as_terminal), BindInt("update_threads", p.update_threads)};
   }
   if (c.algo == "sac") {
     rl::SacConfig& s = c.agent.sac;

@@ -27,6 +27,10 @@ void RunShards(const Sharding& sharding, const std::function<void(int)>& fn) {
   pool.ParallelFor(2, task);
 }
 
+void RunConcurrently(bool parallel, const std::function<void()>& first, const std::function<void()>& second) {
+  RunShards(Sharding{2, parallel}, [&](int s) { s == 0 ? first() : second(); });
+}
+
 std::pair<int64_t, int64_t> ShardRows(int64_t n, int shard, int shards) {
   if (shards == 1) return {0, n};
   const int64_t half = n / 2;

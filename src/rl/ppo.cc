@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "internal.h"
+#include "vild/nn/sharded.h"
 
 namespace vild::rl {
 
@@ -19,6 +20,7 @@ void PpoConfig::Validate() const {
   Require("ppo", policy_lr > 0, "policy_lr", policy_lr, "> 0");
   Require("ppo", value_lr > 0, "value_lr", value_lr, "> 0");
   Require("ppo", !hidden.empty(), "hidden", hidden.size(), "a non-empty list of layer widths");
+  Require("ppo", update_threads == 1 || update_threads == 2, "update_threads", update_threads, "1 or 2");
   nn::ParseActivation(activation);
 }
 
@@ -71,14 +73,20 @@ PpoMetrics Ppo::Update(const OnPolicyBatch& batch) {
     const torch::Tensor clipped = torch::clamp(ratio, 1.0 - config_.clip, 1.0 + config_.clip);
     entropy = dist.Entropy().mean();
     policy_loss = -torch::min(ratio * adv, clipped * adv).mean() - config_.entropy_coef * entropy;
-    policy_opt_->zero_grad();
-    policy_loss.backward();
-    policy_opt_->step();
-
-    value_loss = (value_->forward(obs) - returns).pow(2).mean();
-    value_opt_->zero_grad();
-    value_loss.backward();
-    value_opt_->step();
+    // The value step reads nothing the policy step writes: side by side they give the numbers of one after the other.
+    nn::RunConcurrently(
+        config_.update_threads > 1,
+        [&] {
+          policy_opt_->zero_grad();
+          policy_loss.backward();
+          policy_opt_->step();
+        },
+        [&] {
+          value_loss = (value_->forward(obs) - returns).pow(2).mean();
+          value_opt_->zero_grad();
+          value_loss.backward();
+          value_opt_->step();
+        });
     m.epochs = epoch + 1;
   }
   if (!stopped) {  // ran every epoch: the KL of the last step still needs a pass

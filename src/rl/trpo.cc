@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "internal.h"
+#include "vild/nn/sharded.h"
 
 namespace vild::rl {
 
@@ -25,6 +26,7 @@ void TrpoConfig::Validate() const {
   Require("trpo", value_batch >= 1, "value_batch", value_batch, ">= 1");
   Require("trpo", !hidden.empty(), "hidden", hidden.size(), "a non-empty list of layer widths");
   nn::ParseActivation(activation);
+  Require("trpo", update_threads == 1 || update_threads == 2, "update_threads", update_threads, "1 or 2");
   Require("trpo", fisher == "analytic" || fisher == "double-backprop", "fisher", fisher,
           "'analytic' or 'double-backprop'");
 }
@@ -135,9 +137,16 @@ TrpoMetrics Trpo::Update(const OnPolicyBatch& batch) {
   const torch::Tensor& returns = est.returns;    // (T)
   m.explained_variance = est.explained_variance;
 
-  // --- Value net first (3 shuffled epochs, batch 128) ---
-  m.value_loss = UpdateValue(obs, returns);
+  // --- Value net (3 shuffled epochs, batch 128) beside the policy step: neither reads what the other writes ---
+  // (the reference trains the value net first; the policy step uses the advantages from the old value net and
+  // draws nothing from the generator, so the order does not change a number).
+  nn::RunConcurrently(
+      config_.update_threads > 1, [&] { m.value_loss = UpdateValue(obs, returns); },
+      [&] { PolicyStep(obs, act, adv, m); });
+  return m;
+}
 
+void Trpo::PolicyStep(const torch::Tensor& obs, const torch::Tensor& act, const torch::Tensor& adv, TrpoMetrics& m) {
   // --- Policy: natural-gradient step on the surrogate ---
   const std::vector<torch::Tensor> params = policy_->parameters();
   torch::Tensor old_log_prob;
@@ -187,7 +196,6 @@ TrpoMetrics Trpo::Update(const OnPolicyBatch& batch) {
     m.entropy = dist.Entropy().mean().item<double>();
     m.std_mean = torch::exp(dist.log_std).mean().item<double>();
   }
-  return m;
 }
 
 void Trpo::Save(torch::serialize::OutputArchive& archive) const {

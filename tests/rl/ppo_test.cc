@@ -55,6 +55,24 @@ TEST(PpoTest, SameSeedGivesIdenticalMetricsForThreeIterations) {
   EXPECT_EQ(run(), run());
 }
 
+// update_threads = 2 runs each epoch's value step beside its policy step: five iterations bit for bit as one thread.
+TEST(PpoTest, TwoUpdateThreadsGiveTheMetricsOfOneForFiveIterations) {
+  auto run = [](int threads) {
+    PointEnv env;
+    PpoConfig cfg;
+    cfg.update_threads = threads;
+    Ppo ppo(env.spec(), cfg, 11);
+    OnPolicyCollector collector(env, 11);
+    std::vector<double> out;
+    for (int it = 0; it < 5; ++it) {
+      const PpoMetrics m = ppo.Update(Collect(ppo, collector));
+      out.insert(out.end(), {m.policy_loss, m.value_loss, m.approx_kl, static_cast<double>(m.epochs), m.entropy});
+    }
+    return out;
+  };
+  EXPECT_EQ(run(1), run(2));
+}
+
 TEST(PpoTest, SaveLoadRoundTripGivesIdenticalActionsAndNextUpdate) {
   PointEnv env;
   Ppo a(env.spec(), PpoConfig{}, 5);

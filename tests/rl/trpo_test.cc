@@ -135,6 +135,24 @@ TEST(TrpoTest, SameSeedGivesIdenticalMetricsForThreeIterations) {
   EXPECT_EQ(run(), run());
 }
 
+// update_threads = 2 runs the value epochs beside the policy step: five iterations bit for bit as one thread.
+TEST(TrpoTest, TwoUpdateThreadsGiveTheMetricsOfOneForFiveIterations) {
+  auto run = [](int threads) {
+    PointEnv env;
+    TrpoConfig cfg;
+    cfg.update_threads = threads;
+    Trpo trpo(env.spec(), cfg, 11);
+    OnPolicyCollector collector(env, 11);
+    std::vector<double> out;
+    for (int it = 0; it < 5; ++it) {
+      const TrpoMetrics m = trpo.Update(Collect(trpo, collector));
+      out.insert(out.end(), {m.surrogate_before, m.surrogate_after, m.kl, m.value_loss, m.explained_variance});
+    }
+    return out;
+  };
+  EXPECT_EQ(run(1), run(2));
+}
+
 TEST(TrpoTest, SaveLoadRoundTripGivesIdenticalActionsAndNextUpdate) {
   PointEnv env;
   Trpo a(env.spec(), TrpoConfig{}, 5);

@@ -1,7 +1,8 @@
 #pragma once
-// Two-way data parallelism for the off-policy updates (SAC, VILD-SAC): a batch is cut into two halves whose
-// losses and gradients are formed independently, on two threads when both cores are free, and summed in a fixed
-// order. The numbers depend on the cut, never on the threads: one thread runs the two halves in turn.
+// Two-way parallelism for the updates. Off-policy (SAC, VILD-SAC): a batch is cut into two halves whose losses
+// and gradients are formed independently, on two threads when both cores are free, and summed in a fixed order;
+// the numbers depend on the cut, never on the threads. On-policy (TRPO, PPO): the value net's and the policy's
+// steps are independent and run side by side.
 
 #include <functional>
 #include <vector>
@@ -21,6 +22,10 @@ struct Sharding {
 
 // Runs fn(0) … fn(shards - 1), each with autograd on; calls from several threads at once are serialised.
 void RunShards(const Sharding& sharding, const std::function<void(int)>& fn);
+
+// Runs two independent pieces of an update (no shared mutable state, no shared generator): side by side on the
+// same pool when `parallel`, else first, then second. Either way the numbers are those of running them in turn.
+void RunConcurrently(bool parallel, const std::function<void()>& first, const std::function<void()>& second);
 
 // Rows [begin, end) of shard s of n rows cut into `shards` parts: the first half, then the rest.
 std::pair<int64_t, int64_t> ShardRows(int64_t n, int shard, int shards);

@@ -38,6 +38,7 @@ struct TrpoConfig {
   // Fisher-vector products: "analytic" (the reference code's Gaussian Fisher, J^T diag(1/sigma^2) J / N on the
   // mean's parameters and 2 on each log-std, J v by forward mode) or "double-backprop" (Hessian of the mean KL).
   std::string fisher = "analytic";
+  int update_threads = 2;            // 2: the value net's epochs run beside the policy step (the same numbers)
   void Validate() const;             // throws std::invalid_argument naming the field and value
 };
 
@@ -80,6 +81,8 @@ class Trpo {
 
  private:
   double UpdateValue(const torch::Tensor& obs, const torch::Tensor& returns);
+  // The natural-gradient step on the surrogate; fills the policy fields of m.
+  void PolicyStep(const torch::Tensor& obs, const torch::Tensor& act, const torch::Tensor& adv, TrpoMetrics& m);
 
   TrpoConfig config_;
   nn::GaussianPolicy policy_{nullptr};
