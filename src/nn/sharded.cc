@@ -1,7 +1,7 @@
 #include "vild/nn/sharded.h"
 
 #include <array>
-#include <mutex>
+#include <atomic>
 #include <stdexcept>
 #include <string>
 
@@ -17,13 +17,18 @@ void RunShards(const Sharding& sharding, const std::function<void(int)>& fn) {
     torch::AutoGradMode grad_on(true);  // grad mode is per thread: the worker does not inherit the caller's
     fn(s);
   };
-  if (!sharding.parallel || sharding.shards == 1) {
+  // One batch at a time on the pool: a nested call (from inside a shard) or a second caller finds it taken and
+  // runs its shards in turn, with the same numbers and no deadlock.
+  static std::atomic<bool> busy{false};
+  bool expected = false;
+  if (!sharding.parallel || sharding.shards == 1 || !busy.compare_exchange_strong(expected, true)) {
     for (int s = 0; s < sharding.shards; ++s) task(s);
     return;
   }
+  struct Release {
+    ~Release() { busy.store(false); }
+  } release;
   static ThreadPool pool(2);
-  static std::mutex mutex;  // one batch at a time on the pool
-  const std::lock_guard<std::mutex> lock(mutex);
   pool.ParallelFor(2, task);
 }
 

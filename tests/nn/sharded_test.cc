@@ -35,6 +35,15 @@ TEST(ShardedBackwardTest, TwoHalvesGiveTheWholeBatchGradientTo1e6OnOneOrTwoThrea
   }
 }
 
+// A shard that itself runs shards (or a second caller while the pool is busy) runs them in turn, not deadlocked.
+TEST(ShardedBackwardTest, NestedRunShardsRunsAllFourPiecesInTurn) {
+  std::vector<int> done(4, 0);
+  RunShards(Sharding{kShards, true}, [&](int outer) {
+    RunShards(Sharding{kShards, true}, [&](int inner) { done[static_cast<size_t>(2 * outer + inner)] += 1; });
+  });
+  EXPECT_EQ(done, std::vector<int>({1, 1, 1, 1}));
+}
+
 TEST(ShardedBackwardTest, ShardRowsCutsFirstHalfThenRestAndRejectsThreeShards) {
   EXPECT_EQ(ShardRows(11, 0, 2), std::make_pair(int64_t{0}, int64_t{5}));
   EXPECT_EQ(ShardRows(11, 1, 2), std::make_pair(int64_t{5}, int64_t{11}));

@@ -20,7 +20,8 @@ struct Sharding {
   bool parallel = false;
 };
 
-// Runs fn(0) … fn(shards - 1), each with autograd on; calls from several threads at once are serialised.
+// Runs fn(0) … fn(shards - 1), each with autograd on. A call made while the pool is busy (nested inside a shard,
+// or from another thread) runs its shards in turn.
 void RunShards(const Sharding& sharding, const std::function<void(int)>& fn);
 
 // Runs two independent pieces of an update (no shared mutable state, no shared generator): side by side on the
