@@ -1,6 +1,7 @@
 // `vild bench vild`: the cost of VILD's updates, split into q_psi, omega, importance sampling and the reward
 // step, on the shapes of the paper's runs (HalfCheetah + TRPO: 10 x 1000 demos, 1000-row agent batches;
-// Humanoid + SAC: 256-row replay batches), next to the reference PyTorch code's figures on this machine.
+// Humanoid + SAC: 256-row replay batches), and one whole VILD-SAC env step of updates (discriminator call and
+// SAC update) on one and two threads, next to the reference PyTorch code's figures on this machine.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -244,7 +245,8 @@ void RunBenchVild(const BenchVildArgs& args) {
 }  // namespace
 
 void AddBenchVildCommand(CLI::App& bench) {
-  auto* cmd = bench.add_subcommand("vild", "VILD update timing (q_psi, omega, IS, reward) on the paper's shapes");
+  auto* cmd = bench.add_subcommand(
+      "vild", "VILD update timing (q_psi, omega, IS, reward; a whole VILD-SAC step) on the paper's shapes");
   auto args = std::make_shared<BenchVildArgs>();
   cmd->add_option("--rounds", args->rounds, "Interleaved rounds (medians reported)")->capture_default_str();
   cmd->add_option("--threads", args->threads, "LibTorch intra-op threads")->capture_default_str();
