@@ -68,4 +68,18 @@ std::function<void(const rl::ProgressInfo&)> MakeReporter() {
 }
 
 
+void FillReplaysWithRandomTransitions(Env& env, uint64_t seed, int steps, const std::vector<rl::Sac*>& sacs) {
+  std::vector<double> obs(env.obs_dim()), next(env.obs_dim()), a(env.act_dim()), scaled(env.act_dim());
+  env.Reset(Span<double>(obs), seed);
+  Rng rng(seed);
+  for (int t = 0; t < steps; ++t) {
+    for (double& x : a) x = rng.Uniform(-1, 1);
+    rl::ScaleAction(env.spec(), a.data(), scaled.data());
+    const StepResult r = env.Step(Span<const double>(scaled), Span<double>(next));
+    for (rl::Sac* sac : sacs) sac->Observe(obs.data(), a.data(), r.reward, next.data(), r.terminated, r.truncated);
+    obs = next;
+    if (r.terminated || r.truncated) env.Reset(Span<double>(obs));
+  }
+}
+
 }  // namespace vild::cli

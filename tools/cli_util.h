@@ -7,6 +7,7 @@
 
 #include "vild/config/rl_config.h"
 #include "vild/core/files.h"
+#include "vild/rl/sac.h"
 #include "vild/rl/trainer.h"
 
 namespace vild::cli {
@@ -18,6 +19,9 @@ std::function<void(const rl::ProgressInfo&)> MakeReporter();
 // The resolved configuration a run wrote into its directory (for --resume); names the file when missing.
 config::RlRunConfig ReadRunConfig(const std::string& run_dir);
 // Mean of the last (up to) `last` evaluation returns (100: the paper's score); `count` gets how many were used.
+// Fills each replay with the same `steps` uniform-random transitions of `env` (the benchmarks' warm data).
+void FillReplaysWithRandomTransitions(Env& env, uint64_t seed, int steps, const std::vector<rl::Sac*>& sacs);
+
 double MeanOfLast(const std::vector<std::pair<int64_t, double>>& evals, size_t last, size_t* count);
 using vild::WriteTextAtomically;  // vild/core/files.h
 

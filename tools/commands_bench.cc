@@ -246,17 +246,8 @@ void BenchSac(const BenchRlArgs& args) {
   auto env = MakeEnv("Humanoid-v2");
   rl::SacConfig cfg;
   rl::Sac sac(env->spec(), cfg, args.seed);
-  std::vector<double> obs(env->obs_dim()), next(env->obs_dim()), a(env->act_dim()), scaled(env->act_dim());
-  env->Reset(Span<double>(obs), args.seed);
-  Rng rng(args.seed);
-  for (int t = 0; t < 2000; ++t) {  // fill the replay with random transitions
-    for (double& x : a) x = rng.Uniform(-1, 1);
-    rl::ScaleAction(env->spec(), a.data(), scaled.data());
-    const StepResult r = env->Step(Span<const double>(scaled), Span<double>(next));
-    sac.Observe(obs.data(), a.data(), r.reward, next.data(), r.terminated, r.truncated);
-    obs = next;
-    if (r.terminated || r.truncated) env->Reset(Span<double>(obs));
-  }
+  FillReplaysWithRandomTransitions(*env, args.seed, 2000, {&sac});
+  std::vector<double> obs(env->obs_dim()), a(env->act_dim());
   std::vector<double> sample_ms, update_ms, act_us;
   for (int u = 0; u < args.sac_updates; ++u) {
     const auto t0 = Clock::now();

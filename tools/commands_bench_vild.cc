@@ -179,17 +179,7 @@ void BenchVildSacStep(const BenchVildArgs& args) {
     });
     runners.push_back(std::move(r));
   }
-  std::vector<double> obs(env->obs_dim()), next(env->obs_dim()), a(env->act_dim()), scaled(env->act_dim());
-  env->Reset(Span<double>(obs), args.seed);
-  Rng rng(args.seed);
-  for (int t = 0; t < 2000; ++t) {  // the same random transitions in both replays
-    for (double& x : a) x = rng.Uniform(-1, 1);
-    rl::ScaleAction(env->spec(), a.data(), scaled.data());
-    const StepResult r = env->Step(Span<const double>(scaled), Span<double>(next));
-    for (Runner& run : runners) run.sac->Observe(obs.data(), a.data(), r.reward, next.data(), r.terminated, r.truncated);
-    obs = next;
-    if (r.terminated || r.truncated) env->Reset(Span<double>(obs));
-  }
+  FillReplaysWithRandomTransitions(*env, args.seed, 2000, {runners[0].sac.get(), runners[1].sac.get()});
   for (Runner& run : runners) run.sac->MaybeUpdate(run.sac->num_steps());  // warm-up
   for (int round = 0; round < args.rounds * 4; ++round) {  // interleaved blocks of 25 steps
     for (Runner& run : runners) {

@@ -426,19 +426,20 @@ double Vild::UpdateReward(const torch::Tensor& demo_obs, const torch::Tensor& de
     const torch::Tensor w = weight.slice(0, dlo, dhi);                                                     // (b_s)
     const torch::Tensor d_demo = reward_net_->Logit(demo_obs.slice(0, dlo, dhi), demo_actions.slice(0, dlo, dhi));
     const torch::Tensor d_agent = reward_net_->Logit(agent_obs.slice(0, alo, ahi), agent_actions.slice(0, alo, ahi));
+    torch::Tensor loss;  // ()
     if (linear) {
       // max_phi E_demo[w r] - E_agent[r] (the IS gradient of H, §1.8)
       const torch::Tensor r_demo = config_.reward_bound * torch::sigmoid(d_demo);
       const torch::Tensor r_agent = config_.reward_bound * torch::sigmoid(d_agent);
-      loss_part[i] = -((w * r_demo).sum() / bd - r_agent.sum() / fd);
+      loss = -((w * r_demo).sum() / bd - r_agent.sum() / fd);
     } else {
       // Eq. (36): demo label 1, agent label 0; weights only for IS modes 1 and 2. Means over each batch.
       namespace F = torch::nn::functional;
       auto bce = F::BinaryCrossEntropyWithLogitsFuncOptions().reduction(torch::kSum);
       auto bce_demo = bce;
       if (weighted) bce_demo = bce_demo.weight(w);
-      loss_part[i] = F::binary_cross_entropy_with_logits(d_demo, torch::full_like(d_demo, demo_label), bce_demo) / bd +
-                     F::binary_cross_entropy_with_logits(d_agent, torch::full_like(d_agent, 1 - demo_label), bce) / fd;
+      loss = F::binary_cross_entropy_with_logits(d_demo, torch::full_like(d_demo, demo_label), bce_demo) / bd +
+             F::binary_cross_entropy_with_logits(d_agent, torch::full_like(d_agent, 1 - demo_label), bce) / fd;
     }
     torch::Tensor gp = torch::zeros({});
     if (n > 0) {
@@ -458,9 +459,8 @@ double Vild::UpdateReward(const torch::Tensor& demo_obs, const torch::Tensor& de
       demo_r[i] = (w * RewardFromLogit(d_demo)).sum() / bd;
       agent_r[i] = RewardFromLogit(d_agent).sum() / fd;
     }
-    const torch::Tensor total = loss_part[i] + gp;
-    loss_part[i] = loss_part[i].detach();
-    return total;
+    loss_part[i] = loss.detach();
+    return loss + gp;
   });
   reward_opt_->step();
   double loss = 0.0, gp = 0.0, demo_reward = 0.0, agent_reward = 0.0;

@@ -205,7 +205,7 @@ SacMetrics Sac::Update(const ReplayBatch& batch) {
     actor_opt_->step();
   }
   nn::SoftUpdate(*target_policy_, *policy_, config_.tau);
-  const torch::Tensor log_pi = sharding.shards == 1 ? log_pi_part[0] : torch::cat({log_pi_part[0], log_pi_part[1]});
+  const torch::Tensor log_pi = torch::cat({log_pi_part[0], log_pi_part[1]});  // (2B)
 
   // --- Entropy coefficient: raise alpha when the policy's entropy -log pi falls below the target ---
   const torch::Tensor alpha_loss = -(log_alpha_ * (log_pi + target_entropy_)).mean();  // ()

@@ -40,37 +40,28 @@ TEST(PpoTest, EarlyStopsOnceKlExceeds1p5TimesTarget) {
   EXPECT_GT(m.approx_kl, 1.5 * cfg.target_kl);  // the step that crossed the limit is kept
 }
 
-TEST(PpoTest, SameSeedGivesIdenticalMetricsForThreeIterations) {
-  auto run = [] {
-    PointEnv env;
-    Ppo ppo(env.spec(), PpoConfig{}, 11);
-    OnPolicyCollector collector(env, 11);
-    std::vector<double> out;
-    for (int it = 0; it < 3; ++it) {
-      const PpoMetrics m = ppo.Update(Collect(ppo, collector));
-      out.insert(out.end(), {m.policy_loss, m.value_loss, m.approx_kl, static_cast<double>(m.epochs)});
-    }
-    return out;
-  };
-  EXPECT_EQ(run(), run());
+// The metrics of `iterations` updates on the point task, seed 11, with `threads` update threads.
+std::vector<double> RunIterations(int iterations, int threads) {
+  PointEnv env;
+  PpoConfig cfg;
+  cfg.update_threads = threads;
+  Ppo algo(env.spec(), cfg, 11);
+  OnPolicyCollector collector(env, 11);
+  std::vector<double> out;
+  for (int it = 0; it < iterations; ++it) {
+    const PpoMetrics m = algo.Update(Collect(algo, collector));
+    out.insert(out.end(), {m.policy_loss, m.value_loss, m.approx_kl, static_cast<double>(m.epochs), m.entropy});
+  }
+  return out;
 }
 
-// update_threads = 2 runs each epoch's value step beside its policy step: five iterations bit for bit as one thread.
+TEST(PpoTest, SameSeedGivesIdenticalMetricsForThreeIterations) {
+  EXPECT_EQ(RunIterations(3, 2), RunIterations(3, 2));
+}
+
+// update_threads = 2 runs the value step beside the policy step: five iterations bit for bit as one thread.
 TEST(PpoTest, TwoUpdateThreadsGiveTheMetricsOfOneForFiveIterations) {
-  auto run = [](int threads) {
-    PointEnv env;
-    PpoConfig cfg;
-    cfg.update_threads = threads;
-    Ppo ppo(env.spec(), cfg, 11);
-    OnPolicyCollector collector(env, 11);
-    std::vector<double> out;
-    for (int it = 0; it < 5; ++it) {
-      const PpoMetrics m = ppo.Update(Collect(ppo, collector));
-      out.insert(out.end(), {m.policy_loss, m.value_loss, m.approx_kl, static_cast<double>(m.epochs), m.entropy});
-    }
-    return out;
-  };
-  EXPECT_EQ(run(1), run(2));
+  EXPECT_EQ(RunIterations(5, 1), RunIterations(5, 2));
 }
 
 TEST(PpoTest, SaveLoadRoundTripGivesIdenticalActionsAndNextUpdate) {

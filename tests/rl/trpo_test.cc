@@ -120,37 +120,28 @@ TEST(TrpoTest, LearnsPointTaskFromMinus40ToBetterThanMinus6In30Iterations) {
   EXPECT_GT(after, -6.0);
 }
 
-TEST(TrpoTest, SameSeedGivesIdenticalMetricsForThreeIterations) {
-  auto run = [] {
-    PointEnv env;
-    Trpo trpo(env.spec(), TrpoConfig{}, 11);
-    OnPolicyCollector collector(env, 11);
-    std::vector<double> out;
-    for (int it = 0; it < 3; ++it) {
-      const TrpoMetrics m = trpo.Update(Collect(trpo, collector));
-      out.insert(out.end(), {m.surrogate_before, m.surrogate_after, m.kl, m.value_loss});
-    }
-    return out;
-  };
-  EXPECT_EQ(run(), run());
+// The metrics of `iterations` updates on the point task, seed 11, with `threads` update threads.
+std::vector<double> RunIterations(int iterations, int threads) {
+  PointEnv env;
+  TrpoConfig cfg;
+  cfg.update_threads = threads;
+  Trpo algo(env.spec(), cfg, 11);
+  OnPolicyCollector collector(env, 11);
+  std::vector<double> out;
+  for (int it = 0; it < iterations; ++it) {
+    const TrpoMetrics m = algo.Update(Collect(algo, collector));
+    out.insert(out.end(), {m.surrogate_before, m.surrogate_after, m.kl, m.value_loss, m.explained_variance});
+  }
+  return out;
 }
 
-// update_threads = 2 runs the value epochs beside the policy step: five iterations bit for bit as one thread.
+TEST(TrpoTest, SameSeedGivesIdenticalMetricsForThreeIterations) {
+  EXPECT_EQ(RunIterations(3, 2), RunIterations(3, 2));
+}
+
+// update_threads = 2 runs the value step beside the policy step: five iterations bit for bit as one thread.
 TEST(TrpoTest, TwoUpdateThreadsGiveTheMetricsOfOneForFiveIterations) {
-  auto run = [](int threads) {
-    PointEnv env;
-    TrpoConfig cfg;
-    cfg.update_threads = threads;
-    Trpo trpo(env.spec(), cfg, 11);
-    OnPolicyCollector collector(env, 11);
-    std::vector<double> out;
-    for (int it = 0; it < 5; ++it) {
-      const TrpoMetrics m = trpo.Update(Collect(trpo, collector));
-      out.insert(out.end(), {m.surrogate_before, m.surrogate_after, m.kl, m.value_loss, m.explained_variance});
-    }
-    return out;
-  };
-  EXPECT_EQ(run(1), run(2));
+  EXPECT_EQ(RunIterations(5, 1), RunIterations(5, 2));
 }
 
 TEST(TrpoTest, SaveLoadRoundTripGivesIdenticalActionsAndNextUpdate) {
