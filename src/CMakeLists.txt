@@ -52,6 +52,7 @@ add_library(vild_learn
   il/vild_run.cc
   nn/mlp.cc
   nn/policies.cc
+  nn/optim.cc
   nn/sharded.cc
   rl/agent.cc
   rl/gae.cc

@@ -17,6 +17,8 @@
 #include "commands.h"
 #include "vild/env/registry.h"
 #include "vild/il/vild.h"
+#include "vild/nn/mlp.h"
+#include "vild/nn/optim.h"
 #include "vild/rl/sac.h"
 
 namespace vild::cli {
@@ -152,6 +154,62 @@ void ProfileCalls(const char* name, il::Vild& v, const torch::Tensor& obs, const
   }
 }
 
+// The optimizer steps of one VILD-SAC Humanoid env step: six Adams (policy, twin Q, alpha; reward net, q_psi,
+// omega) on parameters of the nets' shapes with fixed gradients, torch::optim::Adam against nn::FusedAdam.
+void BenchAdamSteps(const BenchVildArgs& args) {
+  torch::manual_seed(static_cast<int64_t>(args.seed));
+  const int64_t sa = 376 + 17;
+  auto shapes = [&] {
+    std::vector<std::vector<torch::Tensor>> sets;
+    auto mlp = [](int64_t in, int64_t out) {
+      nn::Mlp net(nn::MlpOptions{in, out, {100, 100}, nn::Activation::kRelu, 0.1});
+      std::vector<torch::Tensor> p;
+      for (auto& t : net->parameters()) p.push_back(t.detach().clone().requires_grad_());
+      return p;
+    };
+    sets.push_back(mlp(376, 2 * 17));  // squashed policy: mean and log-std heads
+    auto q = mlp(sa, 1), q2 = mlp(sa, 1);
+    q.insert(q.end(), q2.begin(), q2.end());
+    sets.push_back(q);                        // twin Q
+    sets.push_back({torch::zeros({1}).requires_grad_()});  // log alpha
+    sets.push_back(mlp(sa, 1));               // r_phi
+    sets.push_back(mlp(sa, 2 * 10 * 17));     // q_psi: K mean and log-std heads
+    sets.push_back({torch::zeros({10, 17}).requires_grad_()});  // omega: log c
+    for (auto& set : sets) {
+      for (auto& t : set) t.mutable_grad() = torch::randn_like(t);
+    }
+    return sets;
+  };
+  auto make = [&](bool fused) {
+    std::vector<std::unique_ptr<torch::optim::Adam>> opts;
+    for (auto& set : shapes()) {
+      if (fused) {
+        opts.push_back(std::make_unique<nn::FusedAdam>(set, torch::optim::AdamOptions(3e-4)));
+      } else {
+        opts.push_back(std::make_unique<torch::optim::Adam>(set, torch::optim::AdamOptions(3e-4)));
+      }
+    }
+    return opts;
+  };
+  auto torch_opts = make(false), fused_opts = make(true);
+  int64_t numel = 0;
+  for (auto& o : fused_opts) {
+    for (auto& t : o->param_groups()[0].params()) numel += t.numel();
+  }
+  std::vector<double> torch_ms, fused_ms;
+  for (int round = 0; round < args.rounds * 40 + 1; ++round) {  // interleaved; round 0 warms up
+    for (const bool fused : {false, true}) {
+      auto& opts = fused ? fused_opts : torch_opts;
+      const auto t0 = Clock::now();
+      for (auto& o : opts) o->step();
+      if (round > 0) (fused ? fused_ms : torch_ms).push_back(Ms(t0, Clock::now()));
+    }
+  }
+  std::printf("Humanoid VILD-SAC, the six Adam steps of one env step (%lld parameters): torch::optim::Adam %.3f ms, "
+              "nn::FusedAdam %.3f ms\n",
+              static_cast<long long>(numel), Median(torch_ms), Median(fused_ms));
+}
+
 // One env step of VILD-SAC's learning as training runs it: Sac::MaybeUpdate with the VILD reward hook (one
 // discriminator call on the replay batch, then the SAC update), for update_threads 1 and 2, interleaved.
 void BenchVildSacStep(const BenchVildArgs& args) {
@@ -229,6 +287,7 @@ void RunBenchVild(const BenchVildArgs& args) {
     Report("Humanoid SAC, per env step", s, 1, 0.0);
     if (args.profile > 0) ProfileCalls("Humanoid SAC, per env step", v, obs, act, 1, args.profile);
   }
+  BenchAdamSteps(args);
   BenchVildSacStep(args);
 }
 

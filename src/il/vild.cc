@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "../rl/internal.h"
+#include "vild/nn/optim.h"
 
 namespace vild::il {
 
@@ -199,11 +200,11 @@ Vild::Vild(const data::Dataset& demos, const VildConfig& config, const std::stri
   noise_ = NoiseModel(num_k_, act_dim_, config_.log_c_init);
   nn::InitLinears(*reward_net_, gen_);  // one seed fixes every initialisation
   ResetPosterior(*q_psi_, gen_);
-  reward_opt_ = std::make_unique<torch::optim::Adam>(reward_net_->parameters(),
+  reward_opt_ = std::make_unique<nn::FusedAdam>(reward_net_->parameters(),
                                                       torch::optim::AdamOptions(config_.reward_lr));
-  posterior_opt_ = std::make_unique<torch::optim::Adam>(q_psi_->parameters(),
+  posterior_opt_ = std::make_unique<nn::FusedAdam>(q_psi_->parameters(),
                                                          torch::optim::AdamOptions(config_.posterior_lr));
-  noise_opt_ = std::make_unique<torch::optim::Adam>(noise_->parameters(), torch::optim::AdamOptions(config_.noise_lr));
+  noise_opt_ = std::make_unique<nn::FusedAdam>(noise_->parameters(), torch::optim::AdamOptions(config_.noise_lr));
 }
 
 int Vild::QSteps(int64_t env_steps) const {
@@ -220,7 +221,7 @@ double Vild::PretrainPosterior() {
   for (auto& p : q_psi_->named_parameters()) {
     if (p.key() != "std_w" && p.key() != "std_b") params.push_back(p.value());
   }
-  torch::optim::Adam opt(params, torch::optim::AdamOptions(config_.posterior_lr));
+  nn::FusedAdam opt(params, torch::optim::AdamOptions(config_.posterior_lr));
   const double per_epoch = static_cast<double>(n) / static_cast<double>(b);
   const auto epochs = static_cast<int64_t>(std::ceil(static_cast<double>(config_.bc_steps) / per_epoch));
   double last = 0.0;
@@ -331,12 +332,8 @@ double Vild::UpdateNoise(const torch::Tensor& index) {
   const torch::Tensor obs = demos_.obs.index_select(0, index);    // (B, ds)
   const torch::Tensor u = demos_.actions.index_select(0, index);  // (B, da)
   const torch::Tensor k = demos_.k.index_select(0, index);        // (B)
-  torch::Tensor a;                                                // (B, da): one fresh q_psi sample
-  {
-    torch::NoGradGuard no_grad;
-    const torch::Tensor eps = at::randn({index.size(0), act_dim_}, gen_, torch::kFloat32);
-    a = q_psi_->SampleWithNoise(q_psi_->forward(obs, u, k), eps).action;
-  }
+  const torch::Tensor eps = at::randn({index.size(0), act_dim_}, gen_, torch::kFloat32);  // (B, da)
+  const torch::Tensor a = SamplePosterior(obs, u, k, eps);  // (B, da): one fresh q_psi sample
   const torch::Tensor loss = NoiseLoss(u, a, k);
   noise_opt_->zero_grad();
   loss.backward();
@@ -505,21 +502,36 @@ VildMetrics Vild::DiscriminatorCall(const torch::Tensor& agent_obs, const torch:
     weight = is.weight;
   }
   const torch::Tensor obs = demos_.obs.index_select(0, index);  // (B, ds)
-  torch::Tensor a_tilde;                                        // (B, da): one q_psi sample per demo, detached
-  {
-    torch::NoGradGuard no_grad;
-    const torch::Tensor u = demos_.actions.index_select(0, index), k = demos_.k.index_select(0, index);
-    const torch::Tensor eps = at::randn({index.size(0), act_dim_}, gen_, torch::kFloat32);
-    a_tilde = q_psi_->SampleWithNoise(q_psi_->forward(obs, u, k), eps).action;
-  }
+  const torch::Tensor u = demos_.actions.index_select(0, index), k = demos_.k.index_select(0, index);
+  const torch::Tensor eps = at::randn({index.size(0), act_dim_}, gen_, torch::kFloat32);  // (B, da)
+  const torch::Tensor a_tilde = SamplePosterior(obs, u, k, eps);  // (B, da): one q_psi sample per demo, detached
   UpdateReward(obs, a_tilde, weight, agent_obs, agent_actions, &m);
   m.calls = ++calls_;
   return m;
 }
 
 torch::Tensor Vild::Reward(const torch::Tensor& obs, const torch::Tensor& actions) {
-  torch::NoGradGuard no_grad;
-  return RewardFromLogit(reward_net_->Logit(obs, actions));  // (B)
+  const int64_t b = obs.size(0);
+  torch::Tensor r = torch::empty({b});  // (B)
+  nn::RunShards(sharding_, [&](int s) {  // rows are independent: the halves on the update threads
+    torch::NoGradGuard no_grad;
+    const auto [lo, hi] = nn::ShardRows(b, s, sharding_.shards);
+    r.slice(0, lo, hi).copy_(RewardFromLogit(reward_net_->Logit(obs.slice(0, lo, hi), actions.slice(0, lo, hi))));
+  });
+  return r;
+}
+
+torch::Tensor Vild::SamplePosterior(const torch::Tensor& obs, const torch::Tensor& u, const torch::Tensor& k,
+                                    const torch::Tensor& eps) {
+  const int64_t b = obs.size(0);
+  torch::Tensor a = torch::empty({b, act_dim_});  // (B, da)
+  nn::RunShards(sharding_, [&](int s) {
+    torch::NoGradGuard no_grad;
+    const auto [lo, hi] = nn::ShardRows(b, s, sharding_.shards);
+    const PosteriorImpl::Dist dist = q_psi_->forward(obs.slice(0, lo, hi), u.slice(0, lo, hi), k.slice(0, lo, hi));
+    a.slice(0, lo, hi).copy_(q_psi_->SampleWithNoise(dist, eps.slice(0, lo, hi)).action);
+  });
+  return a;
 }
 
 std::vector<DemonstratorQuality> Vild::Quality() const {

@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "internal.h"
+#include "vild/nn/optim.h"
 #include "vild/nn/sharded.h"
 
 namespace vild::rl {
@@ -33,8 +34,8 @@ Ppo::Ppo(const EnvSpec& spec, const PpoConfig& config, uint64_t seed)
   value_ = nn::ValueNet(spec.obs_dim(), config_.hidden, act);
   nn::InitLinears(*policy_, gen_);  // one seed fixes the initialisation; nothing global is seeded
   nn::InitLinears(*value_, gen_);
-  policy_opt_ = std::make_unique<torch::optim::Adam>(policy_->parameters(), torch::optim::AdamOptions(config_.policy_lr));
-  value_opt_ = std::make_unique<torch::optim::Adam>(value_->parameters(), torch::optim::AdamOptions(config_.value_lr));
+  policy_opt_ = std::make_unique<nn::FusedAdam>(policy_->parameters(), torch::optim::AdamOptions(config_.policy_lr));
+  value_opt_ = std::make_unique<nn::FusedAdam>(value_->parameters(), torch::optim::AdamOptions(config_.value_lr));
 }
 
 PpoMetrics Ppo::Update(const OnPolicyBatch& batch) {

@@ -9,6 +9,7 @@
 #include <stdexcept>
 #include <utility>
 
+#include "vild/nn/optim.h"
 #include "vild/nn/sharded.h"
 
 namespace vild::rl {
@@ -86,11 +87,11 @@ Sac::Sac(const EnvSpec& spec, const SacConfig& config, uint64_t seed)
 
   log_alpha_ = torch::full({1}, config_.init_log_alpha, torch::TensorOptions().dtype(torch::kFloat32))
                    .requires_grad_(true);
-  actor_opt_ = std::make_unique<torch::optim::Adam>(policy_->parameters(),
+  actor_opt_ = std::make_unique<nn::FusedAdam>(policy_->parameters(),
                                                     torch::optim::AdamOptions(config_.actor_lr));
-  critic_opt_ = std::make_unique<torch::optim::Adam>(critic_->parameters(),
+  critic_opt_ = std::make_unique<nn::FusedAdam>(critic_->parameters(),
                                                      torch::optim::AdamOptions(config_.critic_lr));
-  alpha_opt_ = std::make_unique<torch::optim::Adam>(std::vector<torch::Tensor>{log_alpha_},
+  alpha_opt_ = std::make_unique<nn::FusedAdam>(std::vector<torch::Tensor>{log_alpha_},
                                                     torch::optim::AdamOptions(config_.alpha_lr));
   obs_scratch_ = torch::zeros({1, obs_dim_}, torch::kFloat32);
 }

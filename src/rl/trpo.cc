@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "internal.h"
+#include "vild/nn/optim.h"
 #include "vild/nn/sharded.h"
 
 namespace vild::rl {
@@ -58,7 +59,7 @@ Trpo::Trpo(const EnvSpec& spec, const TrpoConfig& config, uint64_t seed)
   value_ = nn::ValueNet(spec.obs_dim(), config_.hidden, act);
   nn::InitLinears(*policy_, gen_);  // one seed fixes the initialisation; nothing global is seeded
   nn::InitLinears(*value_, gen_);
-  value_opt_ = std::make_unique<torch::optim::Adam>(value_->parameters(), torch::optim::AdamOptions(config_.value_lr));
+  value_opt_ = std::make_unique<nn::FusedAdam>(value_->parameters(), torch::optim::AdamOptions(config_.value_lr));
 }
 
 double Trpo::UpdateValue(const torch::Tensor& obs, const torch::Tensor& returns) {

@@ -197,6 +197,9 @@ class Vild {
 
  private:
   int QSteps(int64_t env_steps) const;
+  // One q_psi sample a = tanh(mean + sigma eps) per demo row, detached: (B, da), the halves on the update threads.
+  torch::Tensor SamplePosterior(const torch::Tensor& obs, const torch::Tensor& u, const torch::Tensor& k,
+                                const torch::Tensor& eps);
   torch::Tensor ErrorTerm(const torch::Tensor& u, const torch::Tensor& a, const torch::Tensor& c) const;  // (B', da)
 
   VildConfig config_;
