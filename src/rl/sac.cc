@@ -87,12 +87,10 @@ Sac::Sac(const EnvSpec& spec, const SacConfig& config, uint64_t seed)
 
   log_alpha_ = torch::full({1}, config_.init_log_alpha, torch::TensorOptions().dtype(torch::kFloat32))
                    .requires_grad_(true);
-  actor_opt_ = std::make_unique<nn::FusedAdam>(policy_->parameters(),
-                                                    torch::optim::AdamOptions(config_.actor_lr));
-  critic_opt_ = std::make_unique<nn::FusedAdam>(critic_->parameters(),
-                                                     torch::optim::AdamOptions(config_.critic_lr));
+  actor_opt_ = std::make_unique<nn::FusedAdam>(policy_->parameters(), torch::optim::AdamOptions(config_.actor_lr));
+  critic_opt_ = std::make_unique<nn::FusedAdam>(critic_->parameters(), torch::optim::AdamOptions(config_.critic_lr));
   alpha_opt_ = std::make_unique<nn::FusedAdam>(std::vector<torch::Tensor>{log_alpha_},
-                                                    torch::optim::AdamOptions(config_.alpha_lr));
+                                               torch::optim::AdamOptions(config_.alpha_lr));
   obs_scratch_ = torch::zeros({1, obs_dim_}, torch::kFloat32);
 }
 

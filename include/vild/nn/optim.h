@@ -2,7 +2,7 @@
 // Adam with the update of one parameter as a single pass over its elements (first and second moments, bias
 // corrections and the step together), instead of LibTorch's seven tensor ops per parameter. The same algorithm
 // and state as torch::optim::Adam (so checkpoints written by either load into the other); the numbers agree to
-// float rounding. The SAC and VILD-SAC steps run six Adams per env step on ~40 small tensors, where the per-op
+// float rounding. The SAC and VILD-SAC steps run six Adams per env step on about 30 small tensors, where the per-op
 // overhead, not the arithmetic, was the cost.
 
 #include <vector>
