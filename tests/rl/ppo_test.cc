@@ -4,17 +4,15 @@
 
 #include <gtest/gtest.h>
 
+#include "../testing/on_policy_runs.h"
 #include "../testing/point_env.h"
 #include "../testing/policy_eval.h"
 
 namespace vild::rl {
 namespace {
 
+using testing_util::Collect;
 using testing_util::PointEnv;
-
-OnPolicyBatch Collect(Ppo& ppo, OnPolicyCollector& collector) {
-  return collector.Collect(*ppo.policy(), ppo.config().min_batch_steps, ppo.generator());
-}
 
 // Untrained the greedy return is about -40; a sign error or a broken gradient keeps it there or worse.
 TEST(PpoTest, LearnsPointTaskFromMinus40ToBetterThanMinus8In40Iterations) {
@@ -42,17 +40,9 @@ TEST(PpoTest, EarlyStopsOnceKlExceeds1p5TimesTarget) {
 
 // The metrics of `iterations` updates on the point task, seed 11, with `threads` update threads.
 std::vector<double> RunIterations(int iterations, int threads) {
-  PointEnv env;
-  PpoConfig cfg;
-  cfg.update_threads = threads;
-  Ppo algo(env.spec(), cfg, 11);
-  OnPolicyCollector collector(env, 11);
-  std::vector<double> out;
-  for (int it = 0; it < iterations; ++it) {
-    const PpoMetrics m = algo.Update(Collect(algo, collector));
-    out.insert(out.end(), {m.policy_loss, m.value_loss, m.approx_kl, static_cast<double>(m.epochs), m.entropy});
-  }
-  return out;
+  return testing_util::RunPointIterations<Ppo, PpoConfig>(iterations, threads, [](const PpoMetrics& m) {
+    return std::vector<double>{m.policy_loss, m.value_loss, m.approx_kl, static_cast<double>(m.epochs), m.entropy};
+  });
 }
 
 TEST(PpoTest, SameSeedGivesIdenticalMetricsForThreeIterations) {

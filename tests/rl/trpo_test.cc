@@ -5,12 +5,14 @@
 
 #include <gtest/gtest.h>
 
+#include "../testing/on_policy_runs.h"
 #include "../testing/point_env.h"
 #include "../testing/policy_eval.h"
 
 namespace vild::rl {
 namespace {
 
+using testing_util::Collect;
 using testing_util::PointEnv;
 
 TEST(ConjugateGradientTest, Solves3x3SpdSystemTo1e6) {
@@ -85,10 +87,6 @@ TEST(TrpoTest, AnalyticFisherEqualsDoubleBackpropOnPaperNetTo1e5) {
   EXPECT_THROW(bad.Validate(), std::invalid_argument);
 }
 
-OnPolicyBatch Collect(Trpo& trpo, OnPolicyCollector& collector) {
-  return collector.Collect(*trpo.policy(), trpo.config().min_batch_steps, trpo.generator());
-}
-
 TEST(TrpoTest, AcceptedStepHasKlAtMost1p5TimesMaxKl) {
   PointEnv env;
   TrpoConfig cfg;
@@ -122,17 +120,9 @@ TEST(TrpoTest, LearnsPointTaskFromMinus40ToBetterThanMinus6In30Iterations) {
 
 // The metrics of `iterations` updates on the point task, seed 11, with `threads` update threads.
 std::vector<double> RunIterations(int iterations, int threads) {
-  PointEnv env;
-  TrpoConfig cfg;
-  cfg.update_threads = threads;
-  Trpo algo(env.spec(), cfg, 11);
-  OnPolicyCollector collector(env, 11);
-  std::vector<double> out;
-  for (int it = 0; it < iterations; ++it) {
-    const TrpoMetrics m = algo.Update(Collect(algo, collector));
-    out.insert(out.end(), {m.surrogate_before, m.surrogate_after, m.kl, m.value_loss, m.explained_variance});
-  }
-  return out;
+  return testing_util::RunPointIterations<Trpo, TrpoConfig>(iterations, threads, [](const TrpoMetrics& m) {
+    return std::vector<double>{m.surrogate_before, m.surrogate_after, m.kl, m.value_loss, m.explained_variance};
+  });
 }
 
 TEST(TrpoTest, SameSeedGivesIdenticalMetricsForThreeIterations) {

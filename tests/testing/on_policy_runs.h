@@ -1,0 +1,34 @@
+#pragma once
+// Shared drivers for the on-policy algorithm tests (TRPO, PPO): collect a batch with the algorithm's own
+// policy, batch size and generator; run a few updates on the point task and flatten chosen metrics.
+
+#include <vector>
+
+#include "point_env.h"
+#include "vild/rl/on_policy.h"
+
+namespace vild::testing_util {
+
+template <class Algo>
+rl::OnPolicyBatch Collect(Algo& algo, rl::OnPolicyCollector& collector) {
+  return collector.Collect(*algo.policy(), algo.config().min_batch_steps, algo.generator());
+}
+
+// The metrics of `iterations` updates on the point task, seed 11, with `threads` update threads; `fields`
+// turns one update's metrics into the numbers compared.
+template <class Algo, class Config, class Fields>
+std::vector<double> RunPointIterations(int iterations, int threads, Fields fields) {
+  PointEnv env;
+  Config cfg;
+  cfg.update_threads = threads;
+  Algo algo(env.spec(), cfg, 11);
+  rl::OnPolicyCollector collector(env, 11);
+  std::vector<double> out;
+  for (int it = 0; it < iterations; ++it) {
+    const std::vector<double> f = fields(algo.Update(Collect(algo, collector)));
+    out.insert(out.end(), f.begin(), f.end());
+  }
+  return out;
+}
+
+}  // namespace vild::testing_util
