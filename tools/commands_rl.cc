@@ -33,6 +33,7 @@ struct RlArgs {
   std::string config;
   std::vector<std::string> overrides;
   std::string resume;
+  std::string init_policy;
   int threads = 1;
 };
 
@@ -44,6 +45,10 @@ void RunRl(const RlArgs& args) {
   std::string out = args.out;
   const bool resume = !args.resume.empty();
   if (resume) {
+    if (!args.init_policy.empty()) {
+      throw std::invalid_argument("--init-policy starts a new run; --resume continues " + args.resume +
+                                  " from its checkpoint");
+    }
     out = args.resume;
     cfg = ReadRunConfig(out);
   } else {
@@ -52,6 +57,7 @@ void RunRl(const RlArgs& args) {
     MakeEnv(args.env);  // an unknown id fails here, listing the known ones
     cfg = config::LoadRlConfig(args.config.empty() ? DefaultConfigPath(args.algo) : args.config, args.algo, args.env);
     cfg.seed = args.seed;
+    if (!args.init_policy.empty()) cfg.init_policy = fs::absolute(args.init_policy).string();
   }
   for (const std::string& o : args.overrides) config::ApplyOverride(cfg, o);
   if (args.steps > 0) config::ApplyOverride(cfg, "steps=" + std::to_string(args.steps));
@@ -62,11 +68,13 @@ void RunRl(const RlArgs& args) {
   EnvOptions options;
   options.inertia = ParseInertiaMode(cfg.inertia);
   auto agent = rl::MakeAgent(cfg.algo, MakeEnv(cfg.env, options), cfg.agent, cfg.seed);
+  if (!resume && !cfg.init_policy.empty()) agent->InitPolicy(cfg.init_policy);  // the checkpoint has it on resume
   rl::Trainer trainer(cfg.trainer, std::move(agent), MakeEnv(cfg.env, options), cfg.seed);
   trainer.set_progress_callback(MakeReporter());
   std::printf("vild rl: %s on %s, %lld steps, seed %llu -> %s%s\n", cfg.algo.c_str(), cfg.env.c_str(),
               static_cast<long long>(cfg.trainer.total_steps), static_cast<unsigned long long>(cfg.seed), out.c_str(),
               resume ? " (resumed)" : "");
+  if (!resume && !cfg.init_policy.empty()) std::printf("policy warm-started from %s\n", cfg.init_policy.c_str());
   trainer.Run(resume);
   const auto& evals = trainer.eval_history();
   size_t n = 0;
@@ -113,6 +121,8 @@ void AddRlCommands(CLI::App& app) {
   rl->add_option("--config", a->config, "YAML hyper-parameter file (default: configs/<algo>.yaml)");
   rl->add_option("--set", a->overrides, "Override a config key: --set max_kl=0.02 (repeatable)");
   rl->add_option("--resume", a->resume, "Continue the run in this directory from its checkpoint");
+  rl->add_option("--init-policy", a->init_policy,
+                 "Warm-start the policy from this policy file (same algo family and architecture)");
   rl->add_option("--threads", a->threads, "LibTorch intra-op threads")->capture_default_str();
   rl->callback([a] { RunRl(*a); });
 

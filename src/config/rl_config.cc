@@ -296,6 +296,11 @@ std::string ToYaml(const RlRunConfig& config) {
   std::ostringstream out;
   out << "algo: " << c.algo << "\nenv: " << c.env << "\nseed: " << c.seed << "\n";
   if (!c.il.empty()) out << "il: " << c.il << "\n";
+  if (!c.init_policy.empty()) {
+    std::string quoted;  // a YAML double-quoted scalar: any path survives the round trip
+    for (char ch : c.init_policy) quoted += (ch == '"' || ch == '\\') ? std::string("\\") + ch : std::string(1, ch);
+    out << "init_policy: \"" << quoted << "\"\n";
+  }
   for (const Field& f : AllFields(c)) out << f.name << ": " << f.get() << "\n";
   return out.str();
 }
@@ -315,9 +320,10 @@ RlRunConfig FromYaml(const std::string& yaml_text, const std::string& origin) {
   c.env = root["env"].as<std::string>();
   c.seed = root["seed"].as<uint64_t>();
   if (root["il"]) c.il = root["il"].as<std::string>();
+  if (root["init_policy"]) c.init_policy = root["init_policy"].as<std::string>();
   for (const auto& kv : root) {
     const std::string key = kv.first.as<std::string>();
-    if (key == "algo" || key == "env" || key == "seed" || key == "il") continue;
+    if (key == "algo" || key == "env" || key == "seed" || key == "il" || key == "init_policy") continue;
     Set(c, key, ScalarText(kv.second), origin + ": " + key);
   }
   ValidateAll(c);

@@ -67,6 +67,61 @@ nlohmann::json PolicyMeta(const std::string& algo, const EnvSpec& spec, const st
           {"obs_dim", spec.obs_dim()}, {"act_dim", spec.act_dim()}, {"hidden", hidden}, {"activation", activation}};
 }
 
+// A policy file's meta entry, its dims checked against `spec`.
+nlohmann::json ReadPolicyMeta(torch::serialize::InputArchive& archive, const EnvSpec& spec, const std::string& path) {
+  c10::IValue meta_value;
+  if (!archive.try_read("meta", meta_value) || !meta_value.isString()) {
+    throw std::invalid_argument("policy file " + path + " has no 'meta' entry");
+  }
+  const nlohmann::json meta = nlohmann::json::parse(meta_value.toStringRef());
+  if (meta.value("obs_dim", -1) != spec.obs_dim() || meta.value("act_dim", -1) != spec.act_dim()) {
+    throw std::invalid_argument("policy file " + path + " is for " + meta.value("env", std::string("?")) + " (obs " +
+                                std::to_string(meta.value("obs_dim", -1)) + ", act " +
+                                std::to_string(meta.value("act_dim", -1)) + "), not " + spec.id + " (obs " +
+                                std::to_string(spec.obs_dim()) + ", act " + std::to_string(spec.act_dim()) + ")");
+  }
+  return meta;
+}
+
+std::string Join(const std::vector<int64_t>& v) {
+  std::string s;
+  for (int64_t x : v) s += (s.empty() ? "" : ",") + std::to_string(x);
+  return "[" + s + "]";
+}
+
+// The policy archive of a file for a warm start, checked against the agent's family and architecture (hidden
+// sizes and activation: the same weights under another activation would be another policy).
+torch::serialize::InputArchive OpenPolicyForInit(const std::string& path, const EnvSpec& spec, bool squashed,
+                                                 const std::vector<int64_t>& hidden, const std::string& activation) {
+  if (!std::ifstream(path)) throw std::invalid_argument("init policy " + path + " does not exist or is unreadable");
+  torch::serialize::InputArchive archive;
+  try {
+    archive.load_from(path);
+  } catch (const c10::Error& e) {
+    throw std::invalid_argument("init policy " + path + " is not a vild policy archive: " + e.what_without_backtrace());
+  }
+  const nlohmann::json meta = ReadPolicyMeta(archive, spec, path);
+  const std::string algo = meta.at("algo").get<std::string>();
+  if ((algo == "sac") != squashed) {
+    throw std::invalid_argument("init policy " + path + " is a " + algo + " policy (" +
+                                (algo == "sac" ? "squashed" : "Gaussian") + "); this agent needs a " +
+                                (squashed ? "sac (squashed)" : "trpo or ppo (Gaussian)") + " policy");
+  }
+  const auto file_hidden = meta.at("hidden").get<std::vector<int64_t>>();
+  if (file_hidden != hidden) {
+    throw std::invalid_argument("init policy " + path + ": hidden " + Join(file_hidden) + " differs from the config's " +
+                                Join(hidden));
+  }
+  const std::string file_activation = meta.at("activation").get<std::string>();
+  if (file_activation != activation) {
+    throw std::invalid_argument("init policy " + path + ": activation " + file_activation + " differs from the config's " +
+                                activation);
+  }
+  torch::serialize::InputArchive policy;
+  archive.read("policy", policy);
+  return policy;
+}
+
 // TRPO and PPO: collect one batch, apply the reward hook, update.
 template <typename Algo, typename Config>
 class OnPolicyAgent final : public Agent {
@@ -126,6 +181,12 @@ class OnPolicyAgent final : public Agent {
     torch::serialize::OutputArchive policy;
     impl_.policy()->save(policy);
     archive.write("policy", policy);
+  }
+
+  void InitPolicy(const std::string& path) override {
+    const auto& c = impl_.config();
+    torch::serialize::InputArchive policy = OpenPolicyForInit(path, env_->spec(), false, c.hidden, c.activation);
+    impl_.policy()->load(policy);
   }
 
  private:
@@ -216,6 +277,12 @@ class SacAgent final : public Agent {
     archive.write("policy", policy);
   }
 
+  void InitPolicy(const std::string& path) override {
+    const auto& c = sac_.config();
+    torch::serialize::InputArchive policy = OpenPolicyForInit(path, env_->spec(), true, c.hidden, c.activation);
+    sac_.InitPolicy(policy);
+  }
+
  private:
   std::string algo_ = "sac";
   std::unique_ptr<Env> env_;
@@ -288,17 +355,7 @@ namespace {
 
 std::unique_ptr<PolicyRunner> RunnerFromArchive(torch::serialize::InputArchive& archive, const EnvSpec& spec,
                                                 const std::string& path) {
-  c10::IValue meta_value;
-  if (!archive.try_read("meta", meta_value) || !meta_value.isString()) {
-    throw std::invalid_argument("policy file " + path + " has no 'meta' entry");
-  }
-  const nlohmann::json meta = nlohmann::json::parse(meta_value.toStringRef());
-  if (meta.value("obs_dim", -1) != spec.obs_dim() || meta.value("act_dim", -1) != spec.act_dim()) {
-    throw std::invalid_argument("policy file " + path + " is for " + meta.value("env", std::string("?")) + " (obs " +
-                                std::to_string(meta.value("obs_dim", -1)) + ", act " +
-                                std::to_string(meta.value("act_dim", -1)) + "), not " + spec.id + " (obs " +
-                                std::to_string(spec.obs_dim()) + ", act " + std::to_string(spec.act_dim()) + ")");
-  }
+  const nlohmann::json meta = ReadPolicyMeta(archive, spec, path);
   nn::PolicyOptions o{spec.obs_dim(), spec.act_dim(), meta.at("hidden").get<std::vector<int64_t>>(),
                       nn::ParseActivation(meta.at("activation").get<std::string>()), 0.0};
   torch::serialize::InputArchive policy;

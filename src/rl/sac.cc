@@ -94,6 +94,11 @@ Sac::Sac(const EnvSpec& spec, const SacConfig& config, uint64_t seed)
   obs_scratch_ = torch::zeros({1, obs_dim_}, torch::kFloat32);
 }
 
+void Sac::InitPolicy(torch::serialize::InputArchive& policy) {
+  policy_->load(policy);
+  nn::HardUpdate(*target_policy_, *policy_);
+}
+
 std::vector<double> Sac::Act(const double* obs, bool deterministic) {
   std::vector<double> action(static_cast<size_t>(act_dim_));
   Act(obs, deterministic, action.data());

@@ -70,5 +70,13 @@ TEST(RlConfigTest, YamlDumpRoundTrips) {
   EXPECT_EQ(d.seed, 9u);
 }
 
+TEST(RlConfigTest, InitPolicyPathWithQuoteAndBackslashRoundTrips) {
+  RlRunConfig c = LoadRlConfig(WriteFile("vild_cfg6.yaml", "default: {}\n"), "trpo", "Pendulum-v0");
+  c.init_policy = "/runs/a \"b\": c\\d.pt";
+  EXPECT_EQ(FromYaml(ToYaml(c), "dump").init_policy, c.init_policy);
+  c.init_policy.clear();
+  EXPECT_EQ(ToYaml(c).find("init_policy"), std::string::npos);  // a fresh-init run's dump has no such key
+}
+
 }  // namespace
 }  // namespace vild::config

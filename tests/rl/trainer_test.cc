@@ -166,6 +166,58 @@ TEST(TrainerTest, PolicyFileRoundTripGivesIdenticalActionsAndChecksDims) {
   fs::remove_all(dir);
 }
 
+class InitPolicyTest : public testing::TestWithParam<std::string> {};
+
+// A warm start gives a fresh agent of another seed the saved policy's greedy actions exactly, and training
+// then moves it (the optimizer is bound to the loaded weights).
+TEST_P(InitPolicyTest, FreshAgentOfAnotherSeedActsLikeTheSavedPolicyThenTrains) {
+  const std::string dir = TempDir("init_" + GetParam());
+  auto t = MakeTrainer(GetParam(), 1000, dir);
+  t->Run();
+  const std::vector<double> saved = PolicyOutputs(t->agent());
+  AgentConfigs configs;
+  configs.sac.random_steps = 200;
+  configs.sac.update_after = 100;
+  configs.sac.batch_size = 32;
+  auto fresh = MakeAgent(GetParam(), std::make_unique<PointEnv>(), configs, 7);
+  ASSERT_NE(PolicyOutputs(*fresh), saved);
+  fresh->InitPolicy(dir + "/policy.pt");
+  EXPECT_EQ(PolicyOutputs(*fresh), saved);
+  for (int64_t steps = 0; steps < 300;) steps += fresh->Iterate().steps;
+  EXPECT_NE(PolicyOutputs(*fresh), saved);
+  fs::remove_all(dir);
+}
+
+INSTANTIATE_TEST_SUITE_P(Algos, InitPolicyTest, testing::Values("trpo", "sac"));
+
+TEST(TrainerTest, InitPolicyNamesTheFileWhenFamilyHiddenOrActivationDiffer) {
+  const std::string dir = TempDir("init_bad");
+  auto t = MakeTrainer("trpo", 1000, dir);
+  t->Run();
+  const std::string file = dir + "/policy.pt";
+  auto expect_error = [&](Agent& agent, const std::string& path, const std::string& words) {
+    try {
+      agent.InitPolicy(path);
+      ADD_FAILURE() << "no error for " << words;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(words), std::string::npos) << e.what();
+    }
+  };
+  AgentConfigs configs;
+  auto sac = MakeAgent("sac", std::make_unique<PointEnv>(), configs, 1);
+  expect_error(*sac, file, "trpo policy");
+  configs.trpo.hidden = {8};
+  auto narrow = MakeAgent("trpo", std::make_unique<PointEnv>(), configs, 1);
+  expect_error(*narrow, file, "config's [8]");
+  configs = AgentConfigs{};
+  configs.trpo.activation = configs.trpo.activation == "tanh" ? "relu" : "tanh";
+  auto other_act = MakeAgent("trpo", std::make_unique<PointEnv>(), configs, 1);
+  expect_error(*other_act, file, "activation");
+  expect_error(*other_act, dir + "/missing.pt", "does not exist");
+  fs::remove_all(dir);
+}
+
 TEST(TrainerTest, MissingCheckpointIsNamed) {
   const std::string dir = TempDir("nockpt");
   auto t = MakeTrainer("trpo", 1000, dir);

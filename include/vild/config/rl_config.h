@@ -17,6 +17,7 @@ struct RlRunConfig {
   std::string env;   // registry id
   uint64_t seed = 0;
   std::string inertia = "legacy";  // MuJoCo inertia mode
+  std::string init_policy;         // policy file to warm-start from (`vild rl --init-policy`); "" = fresh init
   rl::TrainerConfig trainer;
   rl::AgentConfigs agent;
   // Imitation learning (`vild train`): il = "vild" adds the demos path and the `vild.*` keys.

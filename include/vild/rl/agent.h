@@ -47,6 +47,10 @@ class Agent {
   virtual void Load(torch::serialize::InputArchive& archive) = 0;
   // The policy alone, with what `LoadPolicy` needs to rebuild it (algo, dims, architecture).
   virtual void SavePolicy(torch::serialize::OutputArchive& archive) const = 0;
+  // Warm start from a policy file (`vild rl --init-policy`): the policy's weights only (SAC: and its target
+  // copy); value net, critics, optimizers and counters stay fresh. Throws std::invalid_argument naming `path`
+  // when the file's policy family (Gaussian: trpo/ppo; squashed: sac), dims or hidden sizes differ.
+  virtual void InitPolicy(const std::string& path) = 0;
 };
 
 // A policy loaded for evaluation: greedy actions in env units.

@@ -82,6 +82,9 @@ class Sac {
   void Save(torch::serialize::OutputArchive& archive) const;
   void Load(torch::serialize::InputArchive& archive);
 
+  // The policy's weights from a saved policy archive; the target policy becomes an exact copy of them.
+  void InitPolicy(torch::serialize::InputArchive& policy);
+
   const SacConfig& config() const { return config_; }
   const EnvSpec& spec() const { return spec_; }
   double alpha() const { return log_alpha_.detach().exp().item<double>(); }
