@@ -17,6 +17,26 @@ namespace vild::rl {
 
 namespace {
 
+// Metrics as a JSON list of keys plus a float64 tensor of values (exact doubles).
+void WriteMetrics(torch::serialize::OutputArchive& archive, const std::string& key, const Metrics& m) {
+  nlohmann::json keys = nlohmann::json::array();
+  std::vector<double> values;
+  for (const auto& kv : m) keys.push_back(kv.first), values.push_back(kv.second);
+  archive.write(key + "_keys", c10::IValue(keys.dump()));
+  archive.write(key + "_values", torch::tensor(values, torch::kFloat64));
+}
+
+// Empty for checkpoints written before these keys existed.
+Metrics ReadMetrics(torch::serialize::InputArchive& archive, const std::string& key) {
+  c10::IValue keys;
+  torch::Tensor values;
+  if (!archive.try_read(key + "_keys", keys) || !archive.try_read(key + "_values", values)) return {};
+  const nlohmann::json names = nlohmann::json::parse(keys.toStringRef());
+  Metrics m;
+  for (size_t i = 0; i < names.size(); ++i) m.emplace_back(names[i].get<std::string>(), values.data_ptr<double>()[i]);
+  return m;
+}
+
 using Clock = std::chrono::steady_clock;
 namespace fs = std::filesystem;
 
@@ -160,7 +180,8 @@ void Trainer::Run(bool resume) {
   if (resume) {
     if (dir.empty()) throw std::invalid_argument("resume needs a run directory");
     LoadCheckpoint(dir + "/checkpoint.pt");
-    TruncateCsvAfter(dir + "/progress.csv", steps_, 1);  // rows written after the checkpoint are redone
+    // Rows are evaluations; the checkpoint holds those before next_eval_ (one at its own step comes after it).
+    TruncateCsvAfter(dir + "/progress.csv", next_eval_ - 1, 1);
     TruncateCsvAfter(dir + "/monitor.csv", steps_, 2);
     if (hooks_ != nullptr) hooks_->OnResume(steps_);
   } else if (!dir.empty()) {
@@ -175,10 +196,10 @@ void Trainer::Run(bool resume) {
   }
   const auto start = Clock::now();
   const double elapsed_before = elapsed_s_;
-  Metrics last_train, last_hooks;
+  if (!resume) last_train_.clear(), last_hooks_.clear();
   const auto with_hooks = [&] {
-    Metrics m = last_train;
-    m.insert(m.end(), last_hooks.begin(), last_hooks.end());
+    Metrics m = last_train_;
+    m.insert(m.end(), last_hooks_.begin(), last_hooks_.end());
     return m;
   };
   while (steps_ < config_.total_steps) {
@@ -191,10 +212,10 @@ void Trainer::Run(bool resume) {
     IterationResult r = agent_->Iterate();
     steps_ += r.steps;
     ++iterations_;
-    if (!r.metrics.empty()) last_train = r.metrics;
+    if (!r.metrics.empty()) last_train_ = r.metrics;
     if (hooks_ != nullptr) {
       Metrics extra = hooks_->AfterIterate();
-      if (!extra.empty()) last_hooks = std::move(extra);
+      if (!extra.empty()) last_hooks_ = std::move(extra);
     }
     elapsed_s_ = elapsed_before + std::chrono::duration<double>(Clock::now() - start).count();
     for (size_t i = 0; i < r.episode_returns.size(); ++i) {
@@ -246,6 +267,8 @@ void Trainer::SaveCheckpoint(const std::string& path) const {
   std::vector<double> last_eval;
   for (const auto& kv : last_eval_) last_eval.push_back(kv.second);
   archive.write("trainer_last_eval", torch::tensor(last_eval, torch::kFloat64));
+  WriteMetrics(archive, "trainer_last_train", last_train_);
+  WriteMetrics(archive, "trainer_last_hooks", last_hooks_);
   const std::string tmp = path + ".tmp";
   archive.save_to(tmp);  // then rename: a crash never leaves a partial checkpoint
   if (std::rename(tmp.c_str(), path.c_str()) != 0) throw std::runtime_error("cannot move " + tmp + " to " + path);
@@ -286,6 +309,8 @@ void Trainer::LoadCheckpoint(const std::string& path) {
     const double* v = last_eval.data_ptr<double>();
     last_eval_ = {{"eval/mean_reward", v[0]}, {"eval/std_error", v[1]}, {"eval/mean_ep_length", v[2]}};
   }
+  last_train_ = ReadMetrics(archive, "trainer_last_train");
+  last_hooks_ = ReadMetrics(archive, "trainer_last_hooks");
 }
 
 }  // namespace vild::rl

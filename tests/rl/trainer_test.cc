@@ -99,6 +99,32 @@ std::vector<std::string> RowsWithoutTimes(const std::string& dir) {
   return rows;
 }
 
+// A run killed after a mid-run checkpoint (here: once it has logged the evaluation that follows the checkpoint),
+// then resumed, logs exactly a straight run's rows: none twice, the train/* columns of the redone one included.
+class KilledResumeTest : public testing::TestWithParam<std::string> {};
+
+TEST_P(KilledResumeTest, KilledAfterMidRunCheckpointThenResumedLogsTheStraightRunsRows) {
+  const std::string algo = GetParam();
+  const std::string straight_dir = TempDir(algo + "_straight2"), split_dir = TempDir(algo + "_killed");
+  MakeTrainer(algo, 4000, straight_dir)->Run();
+  struct Killed {};
+  auto killed = MakeTrainer(algo, 4000, split_dir);  // checkpoints at 2000, evaluates every 1000
+  killed->set_progress_callback([](const ProgressInfo& p) {
+    if (p.steps >= 2000) throw Killed{};
+  });
+  EXPECT_THROW(killed->Run(), Killed);
+  killed.reset();
+  MakeTrainer(algo, 4000, split_dir)->Run(/*resume=*/true);
+  const std::vector<std::string> rows = RowsWithoutTimes(straight_dir);
+  EXPECT_EQ(rows.size(), 6u);  // header + evaluations at 0, 1000, 2000, 3000, 4000
+  EXPECT_EQ(RowsWithoutTimes(split_dir), rows);
+  fs::remove_all(straight_dir);
+  fs::remove_all(split_dir);
+}
+
+// The trainer's logic, whatever the algorithm; SAC's 4000 one-step iterations would add ~40 s under CTest.
+INSTANTIATE_TEST_SUITE_P(Algos, KilledResumeTest, testing::Values("trpo", "ppo"));
+
 class AsyncEvalTest : public testing::TestWithParam<std::string> {};
 
 // The second-thread evaluation of a policy snapshot logs exactly what evaluating in line does: same returns at

@@ -49,7 +49,7 @@ class Agent {
   virtual void SavePolicy(torch::serialize::OutputArchive& archive) const = 0;
   // Warm start from a policy file (`vild rl --init-policy`): the policy's weights only (SAC: and its target
   // copy); value net, critics, optimizers and counters stay fresh. Throws std::invalid_argument naming `path`
-  // when the file's policy family (Gaussian: trpo/ppo; squashed: sac), dims or hidden sizes differ.
+  // when the file's policy family (Gaussian: trpo/ppo; squashed: sac), dims, hidden sizes or activation differ.
   virtual void InitPolicy(const std::string& path) = 0;
 };
 

@@ -108,6 +108,9 @@ class Trainer {
   std::deque<double> recent_lengths_;
   std::vector<std::pair<int64_t, double>> evals_;
   Metrics last_eval_;
+  // The latest update's train/* columns and the hooks' columns: every row repeats them, so the checkpoint keeps
+  // them too (a resumed run's first row then equals a straight run's).
+  Metrics last_train_, last_hooks_;
   std::vector<std::string> csv_keys_;
   std::optional<PendingEval> pending_;
 };
