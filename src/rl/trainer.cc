@@ -32,6 +32,10 @@ Metrics ReadMetrics(torch::serialize::InputArchive& archive, const std::string& 
   torch::Tensor values;
   if (!archive.try_read(key + "_keys", keys) || !archive.try_read(key + "_values", values)) return {};
   const nlohmann::json names = nlohmann::json::parse(keys.toStringRef());
+  if (static_cast<int64_t>(names.size()) != values.numel()) {
+    throw std::invalid_argument("checkpoint entry " + key + " has " + std::to_string(names.size()) + " keys but " +
+                                std::to_string(values.numel()) + " values");
+  }
   Metrics m;
   for (size_t i = 0; i < names.size(); ++i) m.emplace_back(names[i].get<std::string>(), values.data_ptr<double>()[i]);
   return m;
@@ -196,7 +200,10 @@ void Trainer::Run(bool resume) {
   }
   const auto start = Clock::now();
   const double elapsed_before = elapsed_s_;
-  if (!resume) last_train_.clear(), last_hooks_.clear();
+  if (!resume) {
+    last_train_.clear();
+    last_hooks_.clear();
+  }
   const auto with_hooks = [&] {
     Metrics m = last_train_;
     m.insert(m.end(), last_hooks_.begin(), last_hooks_.end());
