@@ -5,6 +5,7 @@
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
+#include <type_traits>
 
 #include <nlohmann/json.hpp>
 
@@ -89,17 +90,26 @@ std::string Join(const std::vector<int64_t>& v) {
   return "[" + s + "]";
 }
 
+// A policy file's archive; `source` is a file name or a std::istream, as InputArchive::load_from takes them.
+template <typename Source>
+torch::serialize::InputArchive OpenPolicyArchive(Source& source, const std::string& what) {
+  if constexpr (std::is_same_v<Source, const std::string>) {
+    if (!std::ifstream(source)) throw std::invalid_argument("policy file " + what + " does not exist or is unreadable");
+  }
+  torch::serialize::InputArchive archive;
+  try {
+    archive.load_from(source);
+  } catch (const c10::Error& e) {
+    throw std::invalid_argument("policy file " + what + " is not a vild policy archive: " + e.what_without_backtrace());
+  }
+  return archive;
+}
+
 // The policy archive of a file for a warm start, checked against the agent's family and architecture (hidden
 // sizes and activation: the same weights under another activation would be another policy).
 torch::serialize::InputArchive OpenPolicyForInit(const std::string& path, const EnvSpec& spec, bool squashed,
                                                  const std::vector<int64_t>& hidden, const std::string& activation) {
-  if (!std::ifstream(path)) throw std::invalid_argument("init policy " + path + " does not exist or is unreadable");
-  torch::serialize::InputArchive archive;
-  try {
-    archive.load_from(path);
-  } catch (const c10::Error& e) {
-    throw std::invalid_argument("init policy " + path + " is not a vild policy archive: " + e.what_without_backtrace());
-  }
+  torch::serialize::InputArchive archive = OpenPolicyArchive(path, path);
   const nlohmann::json meta = ReadPolicyMeta(archive, spec, path);
   const std::string algo = meta.at("algo").get<std::string>();
   if ((algo == "sac") != squashed) {
@@ -374,19 +384,13 @@ std::unique_ptr<PolicyRunner> RunnerFromArchive(torch::serialize::InputArchive& 
 // `source` is a file name or a std::istream, as InputArchive::load_from takes them.
 template <typename Source>
 std::unique_ptr<PolicyRunner> LoadRunner(Source& source, const EnvSpec& spec, const std::string& what) {
-  torch::serialize::InputArchive archive;
-  try {
-    archive.load_from(source);
-  } catch (const c10::Error& e) {
-    throw std::invalid_argument("policy file " + what + " is not a vild policy archive: " + e.what_without_backtrace());
-  }
+  torch::serialize::InputArchive archive = OpenPolicyArchive(source, what);
   return RunnerFromArchive(archive, spec, what);
 }
 
 }  // namespace
 
 std::unique_ptr<PolicyRunner> LoadPolicyFile(const std::string& path, const EnvSpec& spec) {
-  if (!std::ifstream(path)) throw std::invalid_argument("policy file " + path + " does not exist or is unreadable");
   return LoadRunner(path, spec, path);
 }
 

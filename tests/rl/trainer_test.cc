@@ -34,13 +34,18 @@ TrainerConfig Config(int64_t steps, const std::string& dir, bool eval_async) {
   return c;
 }
 
-std::unique_ptr<Trainer> MakeTrainer(const std::string& algo, int64_t steps, const std::string& dir,
-                                     bool eval_async = true) {
+// SAC sized for the point task: a short warm-up and small batches.
+AgentConfigs SmallConfigs() {
   AgentConfigs configs;
   configs.sac.random_steps = 200;
   configs.sac.update_after = 100;
   configs.sac.batch_size = 32;
-  auto agent = MakeAgent(algo, std::make_unique<PointEnv>(), configs, 42);
+  return configs;
+}
+
+std::unique_ptr<Trainer> MakeTrainer(const std::string& algo, int64_t steps, const std::string& dir,
+                                     bool eval_async = true) {
+  auto agent = MakeAgent(algo, std::make_unique<PointEnv>(), SmallConfigs(), 42);
   return std::make_unique<Trainer>(Config(steps, dir, eval_async), std::move(agent), std::make_unique<PointEnv>(), 42);
 }
 
@@ -201,11 +206,7 @@ TEST_P(InitPolicyTest, FreshAgentOfAnotherSeedActsLikeTheSavedPolicyThenTrains) 
   auto t = MakeTrainer(GetParam(), 1000, dir);
   t->Run();
   const std::vector<double> saved = PolicyOutputs(t->agent());
-  AgentConfigs configs;
-  configs.sac.random_steps = 200;
-  configs.sac.update_after = 100;
-  configs.sac.batch_size = 32;
-  auto fresh = MakeAgent(GetParam(), std::make_unique<PointEnv>(), configs, 7);
+  auto fresh = MakeAgent(GetParam(), std::make_unique<PointEnv>(), SmallConfigs(), 7);
   ASSERT_NE(PolicyOutputs(*fresh), saved);
   fresh->InitPolicy(dir + "/policy.pt");
   EXPECT_EQ(PolicyOutputs(*fresh), saved);
