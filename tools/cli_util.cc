@@ -11,6 +11,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "vild/core/runtime.h"
+
 namespace vild::cli {
 
 namespace fs = std::filesystem;
@@ -36,6 +38,19 @@ double Median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   const size_t n = v.size();
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+std::string InitPolicyArg(const std::string& init_policy, const std::string& resume) {
+  if (init_policy.empty()) return "";
+  if (!resume.empty()) {
+    throw std::invalid_argument("--init-policy starts a new run; --resume continues " + resume + " from its checkpoint");
+  }
+  return fs::absolute(init_policy).string();
+}
+
+std::string BlasLabel() {
+  const std::string core = BlasCore();
+  return core.empty() ? "not OpenBLAS" : "OpenBLAS " + core;
 }
 
 std::string FormatDuration(double s) {

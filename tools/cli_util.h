@@ -18,10 +18,14 @@ double Median(std::vector<double> v);
 std::function<void(const rl::ProgressInfo&)> MakeReporter();
 // The resolved configuration a run wrote into its directory (for --resume); names the file when missing.
 config::RlRunConfig ReadRunConfig(const std::string& run_dir);
-// Mean of the last (up to) `last` evaluation returns (100: the paper's score); `count` gets how many were used.
 // Fills each replay with the same `steps` uniform-random transitions of `env` (the benchmarks' warm data).
 void FillReplaysWithRandomTransitions(Env& env, uint64_t seed, int steps, const std::vector<rl::Sac*>& sacs);
+// --init-policy as an absolute path for config.yaml ("" when not given); throws when combined with --resume.
+std::string InitPolicyArg(const std::string& init_policy, const std::string& resume);
+// The BLAS kernels in use, for benchmark headers: "OpenBLAS SkylakeX", "OpenBLAS Haswell", "not OpenBLAS".
+std::string BlasLabel();
 
+// Mean of the last (up to) `last` evaluation returns (100: the paper's score); `count` gets how many were used.
 double MeanOfLast(const std::vector<std::pair<int64_t, double>>& evals, size_t last, size_t* count);
 using vild::WriteTextAtomically;  // vild/core/files.h
 

@@ -4,8 +4,15 @@
 // OpenBLAS's own worker threads spin on these small matrices (1.6x slower alone, far worse when the other core
 // is busy) unless limited to one. The CLI and the test binaries call this once at start.
 
+#include <string>
+
 namespace vild {
 
 void ConfigureRuntime();
+
+// The kernel family OpenBLAS runs ("Haswell", "SkylakeX", "Cooperlake", ...), or "" when the BLAS behind LibTorch
+// is not OpenBLAS. OpenBLAS picks it for the CPU when it loads, unless OPENBLAS_CORETYPE names one: on these
+// AVX-512 machines its AVX-512 kernels run the updates' GEMMs 1.75x faster than the AVX2 (Haswell) ones.
+std::string BlasCore();
 
 }  // namespace vild
