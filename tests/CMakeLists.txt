@@ -36,3 +36,6 @@ gtest_discover_tests(vild_learn_tests DISCOVERY_TIMEOUT 120 PROPERTIES LABELS le
 add_test(NAME cli.ScoreIsMeanOfLast100AndStandardErrorOverRuns
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/score_test.sh $<TARGET_FILE:vild>)
 set_tests_properties(cli.ScoreIsMeanOfLast100AndStandardErrorOverRuns PROPERTIES LABELS cli)
+add_test(NAME cli.TrainInitPolicyStepZeroReturnAboveMinus400
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/train_init_policy_test.sh $<TARGET_FILE:vild> ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli.TrainInitPolicyStepZeroReturnAboveMinus400 PROPERTIES LABELS cli)

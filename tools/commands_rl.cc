@@ -44,11 +44,8 @@ void RunRl(const RlArgs& args) {
   config::RlRunConfig cfg;
   std::string out = args.out;
   const bool resume = !args.resume.empty();
+  const std::string init_policy = InitPolicyArg(args.init_policy, args.resume);
   if (resume) {
-    if (!args.init_policy.empty()) {
-      throw std::invalid_argument("--init-policy starts a new run; --resume continues " + args.resume +
-                                  " from its checkpoint");
-    }
     out = args.resume;
     cfg = ReadRunConfig(out);
   } else {
@@ -57,7 +54,7 @@ void RunRl(const RlArgs& args) {
     MakeEnv(args.env);  // an unknown id fails here, listing the known ones
     cfg = config::LoadRlConfig(args.config.empty() ? DefaultConfigPath(args.algo) : args.config, args.algo, args.env);
     cfg.seed = args.seed;
-    if (!args.init_policy.empty()) cfg.init_policy = fs::absolute(args.init_policy).string();
+    if (!init_policy.empty()) cfg.init_policy = init_policy;
   }
   for (const std::string& o : args.overrides) config::ApplyOverride(cfg, o);
   if (args.steps > 0) config::ApplyOverride(cfg, "steps=" + std::to_string(args.steps));

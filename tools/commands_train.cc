@@ -37,6 +37,7 @@ struct TrainArgs {
   std::string config;
   std::vector<std::string> overrides;
   std::string resume;
+  std::string init_policy;
   int threads = 1;
   bool quiet_ranking = false;
 };
@@ -53,6 +54,7 @@ void RunTrain(const TrainArgs& args) {
   config::RlRunConfig cfg;
   std::string out = args.out;
   const bool resume = !args.resume.empty();
+  const std::string init_policy = InitPolicyArg(args.init_policy, args.resume);
   if (resume) {
     out = args.resume;
     cfg = ReadRunConfig(out);
@@ -65,6 +67,7 @@ void RunTrain(const TrainArgs& args) {
     cfg = config::LoadVildConfig(vild_yaml, VILD_CONFIG_DIR, args.env, args.rl);
     cfg.seed = args.seed;
     cfg.demos = args.demos;
+    if (!init_policy.empty()) cfg.init_policy = init_policy;
   }
   for (const std::string& o : args.overrides) config::ApplyOverride(cfg, o);
   if (args.steps > 0) config::ApplyOverride(cfg, "steps=" + std::to_string(args.steps));
@@ -82,6 +85,7 @@ void RunTrain(const TrainArgs& args) {
   fs::create_directories(out);
   WriteTextAtomically(out + "/config.yaml", config::ToYaml(cfg));
   auto agent = rl::MakeAgent(cfg.algo, std::move(env), cfg.agent, cfg.seed);
+  if (!resume && !cfg.init_policy.empty()) agent->InitPolicy(cfg.init_policy);  // the checkpoint has it on resume
   il::Vild vild(demos, cfg.vild, cfg.algo, cfg.trainer.total_steps, cfg.seed);
   il::VildHooks hooks(vild, *agent, demos, out);
   rl::Trainer trainer(cfg.trainer, std::move(agent), MakeEnv(cfg.env, options), cfg.seed);
@@ -103,6 +107,7 @@ void RunTrain(const TrainArgs& args) {
               cfg.algo.c_str(), cfg.env.c_str(), cfg.demos.c_str(), static_cast<long long>(demos.num_demonstrators()),
               static_cast<long long>(demos.size()), static_cast<long long>(cfg.trainer.total_steps),
               static_cast<unsigned long long>(cfg.seed), out.c_str(), resume ? " (resumed)" : "");
+  if (!resume && !cfg.init_policy.empty()) std::printf("policy warm-started from %s\n", cfg.init_policy.c_str());
   if (!resume) {
     const double bc = vild.PretrainPosterior();
     std::printf("q_psi mean pre-trained toward u (%lld steps): final loss %.5f\n",
@@ -165,6 +170,9 @@ void AddTrainCommand(CLI::App& app) {
   train->add_option("--config", a->config, "VILD YAML file (default: configs/vild.yaml)");
   train->add_option("--set", a->overrides, "Override a key: --set vild.q_steps=5, --set max_kl=0.02 (repeatable)");
   train->add_option("--resume", a->resume, "Continue the run in this directory from its checkpoint");
+  train->add_option("--init-policy", a->init_policy,
+                    "Warm-start the RL policy from this policy file (a `vild rl` or `vild train` policy.pt of the "
+                    "same RL algo and architecture)");
   train->add_option("--threads", a->threads, "LibTorch intra-op threads")->capture_default_str();
   train->add_flag("--quiet-ranking", a->quiet_ranking, "Do not print the ranking at each evaluation");
   train->callback([a] { RunTrain(*a); });
