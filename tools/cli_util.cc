@@ -48,6 +48,12 @@ std::string InitPolicyArg(const std::string& init_policy, const std::string& res
   return fs::absolute(init_policy).string();
 }
 
+void WarmStart(rl::Agent& agent, const config::RlRunConfig& cfg, bool resume) {
+  if (resume || cfg.init_policy.empty()) return;
+  agent.InitPolicy(cfg.init_policy);
+  std::printf("policy warm-started from %s\n", cfg.init_policy.c_str());
+}
+
 std::string BlasLabel() {
   const std::string core = BlasCore();
   return core.empty() ? "not OpenBLAS" : "OpenBLAS " + core;

@@ -7,6 +7,7 @@
 
 #include "vild/config/rl_config.h"
 #include "vild/core/files.h"
+#include "vild/rl/agent.h"
 #include "vild/rl/sac.h"
 #include "vild/rl/trainer.h"
 
@@ -22,6 +23,8 @@ config::RlRunConfig ReadRunConfig(const std::string& run_dir);
 void FillReplaysWithRandomTransitions(Env& env, uint64_t seed, int steps, const std::vector<rl::Sac*>& sacs);
 // --init-policy as an absolute path for config.yaml ("" when not given); throws when combined with --resume.
 std::string InitPolicyArg(const std::string& init_policy, const std::string& resume);
+// Loads cfg.init_policy into the agent's policy and says so; nothing on resume (the checkpoint has the policy).
+void WarmStart(rl::Agent& agent, const config::RlRunConfig& cfg, bool resume);
 // The BLAS kernels in use, for benchmark headers: "OpenBLAS SkylakeX", "OpenBLAS Haswell", "not OpenBLAS".
 std::string BlasLabel();
 

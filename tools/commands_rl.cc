@@ -65,13 +65,12 @@ void RunRl(const RlArgs& args) {
   EnvOptions options;
   options.inertia = ParseInertiaMode(cfg.inertia);
   auto agent = rl::MakeAgent(cfg.algo, MakeEnv(cfg.env, options), cfg.agent, cfg.seed);
-  if (!resume && !cfg.init_policy.empty()) agent->InitPolicy(cfg.init_policy);  // the checkpoint has it on resume
+  WarmStart(*agent, cfg, resume);
   rl::Trainer trainer(cfg.trainer, std::move(agent), MakeEnv(cfg.env, options), cfg.seed);
   trainer.set_progress_callback(MakeReporter());
   std::printf("vild rl: %s on %s, %lld steps, seed %llu -> %s%s\n", cfg.algo.c_str(), cfg.env.c_str(),
               static_cast<long long>(cfg.trainer.total_steps), static_cast<unsigned long long>(cfg.seed), out.c_str(),
               resume ? " (resumed)" : "");
-  if (!resume && !cfg.init_policy.empty()) std::printf("policy warm-started from %s\n", cfg.init_policy.c_str());
   trainer.Run(resume);
   const auto& evals = trainer.eval_history();
   size_t n = 0;

@@ -85,7 +85,7 @@ void RunTrain(const TrainArgs& args) {
   fs::create_directories(out);
   WriteTextAtomically(out + "/config.yaml", config::ToYaml(cfg));
   auto agent = rl::MakeAgent(cfg.algo, std::move(env), cfg.agent, cfg.seed);
-  if (!resume && !cfg.init_policy.empty()) agent->InitPolicy(cfg.init_policy);  // the checkpoint has it on resume
+  WarmStart(*agent, cfg, resume);
   il::Vild vild(demos, cfg.vild, cfg.algo, cfg.trainer.total_steps, cfg.seed);
   il::VildHooks hooks(vild, *agent, demos, out);
   rl::Trainer trainer(cfg.trainer, std::move(agent), MakeEnv(cfg.env, options), cfg.seed);
@@ -107,7 +107,6 @@ void RunTrain(const TrainArgs& args) {
               cfg.algo.c_str(), cfg.env.c_str(), cfg.demos.c_str(), static_cast<long long>(demos.num_demonstrators()),
               static_cast<long long>(demos.size()), static_cast<long long>(cfg.trainer.total_steps),
               static_cast<unsigned long long>(cfg.seed), out.c_str(), resume ? " (resumed)" : "");
-  if (!resume && !cfg.init_policy.empty()) std::printf("policy warm-started from %s\n", cfg.init_policy.c_str());
   if (!resume) {
     const double bc = vild.PretrainPosterior();
     std::printf("q_psi mean pre-trained toward u (%lld steps): final loss %.5f\n",
