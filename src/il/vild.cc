@@ -200,10 +200,10 @@ Vild::Vild(const data::Dataset& demos, const VildConfig& config, const std::stri
   noise_ = NoiseModel(num_k_, act_dim_, config_.log_c_init);
   nn::InitLinears(*reward_net_, gen_);  // one seed fixes every initialisation
   ResetPosterior(*q_psi_, gen_);
-  reward_opt_ =
-      std::make_unique<nn::FusedAdam>(reward_net_->parameters(), torch::optim::AdamOptions(config_.reward_lr));
-  posterior_opt_ =
-      std::make_unique<nn::FusedAdam>(q_psi_->parameters(), torch::optim::AdamOptions(config_.posterior_lr));
+  reward_opt_ = std::make_unique<nn::FusedAdam>(reward_net_->parameters(),
+                                                torch::optim::AdamOptions(config_.reward_lr), sharding_.parallel);
+  posterior_opt_ = std::make_unique<nn::FusedAdam>(q_psi_->parameters(),
+                                                   torch::optim::AdamOptions(config_.posterior_lr), sharding_.parallel);
   noise_opt_ = std::make_unique<nn::FusedAdam>(noise_->parameters(), torch::optim::AdamOptions(config_.noise_lr));
 }
 

@@ -1,5 +1,7 @@
 #include "vild/nn/policies.h"
 
+#include "vild/nn/sharded.h"
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -125,11 +127,13 @@ TwinQValues TwinQImpl::forward(const torch::Tensor& obs, const torch::Tensor& ac
   return TwinQValues{q1_->forward(x).squeeze(-1), q2_->forward(x).squeeze(-1)};
 }
 
-void SoftUpdate(torch::nn::Module& target, const torch::nn::Module& source, double tau) {
+void SoftUpdate(torch::nn::Module& target, const torch::nn::Module& source, double tau, bool parallel) {
   torch::NoGradGuard no_grad;
   const auto tp = target.parameters(), sp = source.parameters();
   if (tp.size() != sp.size()) throw std::logic_error("SoftUpdate: modules have different parameter counts");
-  for (size_t i = 0; i < tp.size(); ++i) tp[i].mul_(1.0 - tau).add_(sp[i], tau);
+  std::vector<int64_t> cost;
+  for (const torch::Tensor& p : tp) cost.push_back(p.numel());
+  ForEachBalanced(parallel, cost, [&](size_t i) { tp[i].mul_(1.0 - tau).add_(sp[i], tau); });
 }
 
 void HardUpdate(torch::nn::Module& target, const torch::nn::Module& source) {

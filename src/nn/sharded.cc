@@ -36,6 +36,25 @@ void RunConcurrently(bool parallel, const std::function<void()>& first, const st
   RunShards(Sharding{2, parallel}, [&](int s) { s == 0 ? first() : second(); });
 }
 
+void ForEachBalanced(bool parallel, const std::vector<int64_t>& cost, const std::function<void(size_t)>& fn) {
+  const size_t n = cost.size();
+  int64_t total = 0;
+  for (int64_t c : cost) total += c;
+  // The first run ends where its cost first reaches half of the total.
+  size_t cut = 0;
+  for (int64_t sum = 0; cut < n && 2 * sum < total; ++cut) sum += cost[cut];
+  if (!parallel || cut == 0 || cut == n) {
+    for (size_t i = 0; i < n; ++i) fn(i);
+    return;
+  }
+  const bool grad = torch::GradMode::is_enabled();
+  RunShards(Sharding{2, true}, [&](int s) {
+    torch::AutoGradMode mode(grad);  // the task runs with autograd on: restore the caller's mode
+    const size_t lo = s == 0 ? 0 : cut, hi = s == 0 ? cut : n;
+    for (size_t i = lo; i < hi; ++i) fn(i);
+  });
+}
+
 std::pair<int64_t, int64_t> ShardRows(int64_t n, int shard, int shards) {
   if (shards == 1) return {0, n};
   const int64_t half = n / 2;
@@ -53,9 +72,12 @@ void ShardedBackward(const Sharding& sharding, const std::vector<torch::Tensor>&
                                                           /*allow_unused=*/true);
   });
   torch::NoGradGuard no_grad;
-  for (size_t i = 0; i < params.size(); ++i) {
+  std::vector<int64_t> cost;
+  for (const torch::Tensor& p : params) cost.push_back(p.numel());
+  ForEachBalanced(sharding.parallel && sharding.shards > 1, cost, [&](size_t i) {
     torch::Tensor g;
     for (int s = 0; s < sharding.shards; ++s) {
+      if (grads[static_cast<size_t>(s)].empty()) continue;  // that shard had no rows
       const torch::Tensor& gs = grads[static_cast<size_t>(s)][i];
       if (gs.defined()) g = g.defined() ? g + gs : gs;
     }
@@ -63,7 +85,7 @@ void ShardedBackward(const Sharding& sharding, const std::vector<torch::Tensor>&
     if (!g.defined()) g = torch::zeros_like(params[i]);
     if (g.is_view()) g = g.clone();  // the optimizers' zero_grad detaches .grad in place, which a view forbids
     p.mutable_grad() = g;
-  }
+  });
 }
 
 }  // namespace vild::nn

@@ -1,5 +1,7 @@
 #include "vild/rl/replay_buffer.h"
 
+#include "vild/nn/sharded.h"
+
 #include <stdexcept>
 #include <string>
 
@@ -74,21 +76,30 @@ void ReplayBuffer::Add(const double* obs, const double* action, double reward, c
   if (size_ < capacity_) ++size_;
 }
 
-ReplayBatch ReplayBuffer::Sample(int64_t batch, at::Generator& gen) const {
+ReplayBatch ReplayBuffer::Sample(int64_t batch, at::Generator& gen, bool parallel) const {
   if (size_ == 0) throw std::logic_error("ReplayBuffer::Sample: the buffer is empty");
   if (batch <= 0) {
     throw std::invalid_argument("ReplayBuffer::Sample: batch must be positive, got " + std::to_string(batch));
   }
   const torch::Tensor index = at::randint(size_, {batch}, gen, torch::kInt64);  // (B) in [0, size)
-  return Gather(index);
+  return Gather(index, parallel);
 }
 
-ReplayBatch ReplayBuffer::Gather(const torch::Tensor& index) const {
-  return ReplayBatch{obs_.index_select(0, index),       // (B, obs_dim)
-                     action_.index_select(0, index),    // (B, act_dim)
-                     reward_.index_select(0, index),    // (B)
-                     next_obs_.index_select(0, index),  // (B, obs_dim)
-                     mask_.index_select(0, index)};     // (B)
+ReplayBatch ReplayBuffer::Gather(const torch::Tensor& index, bool parallel) const {
+  ReplayBatch b;
+  // Random rows of a large buffer: the copies are cache misses, and the two state blocks are most of the bytes.
+  nn::RunConcurrently(
+      parallel,
+      [&] {
+        b.obs = obs_.index_select(0, index);        // (B, obs_dim)
+        b.action = action_.index_select(0, index);  // (B, act_dim)
+        b.reward = reward_.index_select(0, index);  // (B)
+      },
+      [&] {
+        b.next_obs = next_obs_.index_select(0, index);  // (B, obs_dim)
+        b.mask = mask_.index_select(0, index);          // (B)
+      });
+  return b;
 }
 
 void ReplayBuffer::Save(torch::serialize::OutputArchive& archive) const {

@@ -87,8 +87,11 @@ Sac::Sac(const EnvSpec& spec, const SacConfig& config, uint64_t seed)
 
   log_alpha_ = torch::full({1}, config_.init_log_alpha, torch::TensorOptions().dtype(torch::kFloat32))
                    .requires_grad_(true);
-  actor_opt_ = std::make_unique<nn::FusedAdam>(policy_->parameters(), torch::optim::AdamOptions(config_.actor_lr));
-  critic_opt_ = std::make_unique<nn::FusedAdam>(critic_->parameters(), torch::optim::AdamOptions(config_.critic_lr));
+  const bool parallel = config_.update_threads > 1;
+  actor_opt_ = std::make_unique<nn::FusedAdam>(policy_->parameters(), torch::optim::AdamOptions(config_.actor_lr),
+                                               parallel);
+  critic_opt_ = std::make_unique<nn::FusedAdam>(critic_->parameters(), torch::optim::AdamOptions(config_.critic_lr),
+                                                parallel);
   alpha_opt_ = std::make_unique<nn::FusedAdam>(std::vector<torch::Tensor>{log_alpha_},
                                                torch::optim::AdamOptions(config_.alpha_lr));
   obs_scratch_ = torch::zeros({1, obs_dim_}, torch::kFloat32);
@@ -134,7 +137,7 @@ std::optional<SacMetrics> Sac::MaybeUpdate(int64_t total_steps) {
 }
 
 ReplayBatch Sac::SampleBatch() {
-  ReplayBatch batch = replay_.Sample(config_.batch_size, gen_);
+  ReplayBatch batch = replay_.Sample(config_.batch_size, gen_, config_.update_threads > 1);
   if (reward_fn_) {
     torch::NoGradGuard no_grad;  // the reward model is a fixed function for the RL step
     torch::Tensor r = reward_fn_(batch.obs, batch.action, batch.next_obs);  // (B)
@@ -186,7 +189,7 @@ SacMetrics Sac::Update(const ReplayBatch& batch) {
     return loss;
   });
   critic_opt_->step();
-  nn::SoftUpdate(*target_critic_, *critic_, config_.tau);
+  nn::SoftUpdate(*target_critic_, *critic_, config_.tau, sharding.parallel);
 
   // --- Actor: maximise Q1 - alpha log pi on reparameterised antithetic samples, plus a small L2 term ---
   std::array<torch::Tensor, nn::kShards> log_pi_part;  // (2b_s) each
@@ -208,7 +211,7 @@ SacMetrics Sac::Update(const ReplayBatch& batch) {
     });
     actor_opt_->step();
   }
-  nn::SoftUpdate(*target_policy_, *policy_, config_.tau);
+  nn::SoftUpdate(*target_policy_, *policy_, config_.tau, sharding.parallel);
   const torch::Tensor log_pi = torch::cat({log_pi_part[0], log_pi_part[1]});  // (2B)
 
   // --- Entropy coefficient: raise alpha when the policy's entropy -log pi falls below the target ---

@@ -48,6 +48,20 @@ TEST(FusedAdamTest, FollowsTorchAdamTo1e6Over200Steps) {
   EXPECT_GT((t.b->parameters()[0] - start).abs().max().item<double>(), 1e-2);
 }
 
+// The per-parameter passes split over the two update threads change nothing: bit for bit the serial step.
+TEST(FusedAdamTest, ParallelPassesEqualSerialBitForBitOver50Steps) {
+  Twins t;
+  FusedAdam serial(t.a->parameters(), torch::optim::AdamOptions(3e-3));
+  FusedAdam parallel(t.b->parameters(), torch::optim::AdamOptions(3e-3), /*parallel=*/true);
+  torch::manual_seed(1);
+  for (int step = 0; step < 50; ++step) {
+    const torch::Tensor x = torch::randn({32, 5});  // (32, 5)
+    Twins::Step(t.a, serial, x);
+    Twins::Step(t.b, parallel, x);
+  }
+  EXPECT_EQ(t.MaxDifference(), 0.0);
+}
+
 TEST(FusedAdamTest, MovesParametersLikeAdamOnTheFirstStepByLrTimesSignOfTheGradient) {
   // After one step from zero moments Adam moves each entry by lr * g / (|g| + eps): -lr * sign(g).
   torch::Tensor p = torch::tensor({1.0f, -2.0f, 3.0f}).requires_grad_();

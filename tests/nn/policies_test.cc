@@ -59,5 +59,26 @@ TEST(SquashedGaussianPolicyTest, RepeatedNoiseRowsEqualRepeatedStatesTo1e6) {
   EXPECT_THROW(policy->SampleWithNoise(obs, torch::randn({7, 3})), std::invalid_argument);
 }
 
+// Polyak averaging with tau 0.25 takes target 1 toward source 3 to 1.5; on two threads the same bits.
+TEST(SoftUpdateTest, TauQuarterMovesOneTowardThreeToOneAndAHalfAndParallelEqualsSerial) {
+  TwinQ source(6, 2, std::vector<int64_t>{16, 16}, Activation::kRelu);
+  TwinQ serial(6, 2, std::vector<int64_t>{16, 16}, Activation::kRelu);
+  TwinQ parallel(6, 2, std::vector<int64_t>{16, 16}, Activation::kRelu);
+  {
+    torch::NoGradGuard no_grad;
+    for (auto& p : source->parameters()) p.fill_(3.0);
+    for (auto& p : serial->parameters()) p.fill_(1.0);
+  }
+  SoftUpdate(*serial, *source, 0.25);
+  for (const auto& p : serial->parameters()) EXPECT_TRUE(p.eq(1.5f).all().item<bool>());
+  torch::manual_seed(5);
+  TwinQ random_source(6, 2, std::vector<int64_t>{16, 16}, Activation::kRelu);
+  HardUpdate(*parallel, *serial);
+  SoftUpdate(*serial, *random_source, 0.005);
+  SoftUpdate(*parallel, *random_source, 0.005, /*parallel=*/true);
+  const auto a = serial->parameters(), b = parallel->parameters();
+  for (size_t i = 0; i < a.size(); ++i) EXPECT_TRUE(a[i].equal(b[i])) << "parameter " << i;
+}
+
 }  // namespace
 }  // namespace vild::nn

@@ -44,6 +44,23 @@ TEST(ShardedBackwardTest, NestedRunShardsRunsAllFourPiecesInTurn) {
   EXPECT_EQ(done, std::vector<int>({1, 1, 1, 1}));
 }
 
+// Every item runs once, the caller's grad mode holds on both threads, and items of one cost side go together.
+TEST(ForEachBalancedTest, RunsEachOf5ItemsOnceWithTheCallersGradModeOnOneOrTwoThreads) {
+  for (const bool parallel : {false, true}) {
+    std::vector<int> runs(5, 0), grad_on(5, -1);
+    torch::NoGradGuard no_grad;
+    ForEachBalanced(parallel, {1, 1, 1, 1, 100}, [&](size_t i) {
+      runs[i] += 1;
+      grad_on[i] = torch::GradMode::is_enabled() ? 1 : 0;
+    });
+    EXPECT_EQ(runs, std::vector<int>({1, 1, 1, 1, 1})) << "parallel " << parallel;
+    EXPECT_EQ(grad_on, std::vector<int>({0, 0, 0, 0, 0})) << "parallel " << parallel;
+  }
+  int calls = 0;
+  ForEachBalanced(true, {}, [&](size_t) { ++calls; });
+  EXPECT_EQ(calls, 0);
+}
+
 TEST(ShardedBackwardTest, ShardRowsCutsFirstHalfThenRestAndRejectsThreeShards) {
   EXPECT_EQ(ShardRows(11, 0, 2), std::make_pair(int64_t{0}, int64_t{5}));
   EXPECT_EQ(ShardRows(11, 1, 2), std::make_pair(int64_t{5}, int64_t{11}));

@@ -303,6 +303,8 @@ TEST(ReplayBufferTest, SamplesOnlyFilledRowsAndRowsMatchStoredTransitions) {
   std::set<int> last10;
   for (int i = 5; i < 15; ++i) last10.insert(i);
   check(buffer.Sample(500, gen), last10);
+  // The rows copied on two threads are the same rows.
+  check(buffer.Sample(500, gen, /*parallel=*/true), last10);
 
   // Save/Load restores the filled rows, size and position.
   torch::serialize::OutputArchive out;

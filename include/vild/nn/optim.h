@@ -13,11 +13,15 @@ namespace vild::nn {
 
 class FusedAdam : public torch::optim::Adam {
  public:
-  FusedAdam(std::vector<torch::Tensor> params, torch::optim::AdamOptions options);
+  // `parallel`: the per-parameter passes run on the two update threads (nn/sharded.h), with the same numbers.
+  FusedAdam(std::vector<torch::Tensor> params, torch::optim::AdamOptions options, bool parallel = false);
 
   // torch::optim::Adam::step for every parameter it cannot fuse (not a contiguous float CPU tensor, a sparse
   // gradient, weight decay or AMSGrad); the fused pass for the others.
   torch::Tensor step(LossClosure closure = nullptr) override;
+
+ private:
+  bool parallel_ = false;
 };
 
 }  // namespace vild::nn

@@ -106,8 +106,9 @@ class TwinQImpl : public torch::nn::Module {
 };
 TORCH_MODULE(TwinQ);
 
-// Polyak averaging: target <- (1 - tau) target + tau source, parameter by parameter.
-void SoftUpdate(torch::nn::Module& target, const torch::nn::Module& source, double tau);
+// Polyak averaging: target <- (1 - tau) target + tau source, parameter by parameter (on the two update threads
+// when `parallel`, nn/sharded.h; the same numbers either way).
+void SoftUpdate(torch::nn::Module& target, const torch::nn::Module& source, double tau, bool parallel = false);
 // Copies every parameter and buffer of source into target.
 void HardUpdate(torch::nn::Module& target, const torch::nn::Module& source);
 

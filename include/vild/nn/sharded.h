@@ -28,6 +28,11 @@ void RunShards(const Sharding& sharding, const std::function<void(int)>& fn);
 // same pool when `parallel`, else first, then second. Either way the numbers are those of running them in turn.
 void RunConcurrently(bool parallel, const std::function<void()>& first, const std::function<void()>& second);
 
+// Runs fn(i) for i in [0, cost.size()), cut into two runs of consecutive items of about equal total cost, one on
+// each update thread when `parallel` (else in order), with the caller's grad mode. For independent per-item work
+// (an optimizer step or a soft update per parameter): the numbers are those of running them in turn.
+void ForEachBalanced(bool parallel, const std::vector<int64_t>& cost, const std::function<void(size_t)>& fn);
+
 // Rows [begin, end) of shard s of n rows cut into `shards` parts: the first half, then the rest.
 std::pair<int64_t, int64_t> ShardRows(int64_t n, int shard, int shards);
 

@@ -27,9 +27,11 @@ class ReplayBuffer {
   void Add(const double* obs, const double* action, double reward, const double* next_obs, double mask);
 
   // `batch` rows drawn uniformly with replacement from the filled rows; throws std::logic_error if empty.
-  ReplayBatch Sample(int64_t batch, at::Generator& gen) const;
+  // `parallel`: the rows are copied on the two update threads (nn/sharded.h), the states on one, the next states
+  // on the other.
+  ReplayBatch Sample(int64_t batch, at::Generator& gen, bool parallel = false) const;
   // The rows at `index` (B) int64, each in [0, size()).
-  ReplayBatch Gather(const torch::Tensor& index) const;
+  ReplayBatch Gather(const torch::Tensor& index, bool parallel = false) const;
 
   int64_t capacity() const { return capacity_; }
   int64_t size() const { return size_; }          // filled rows
