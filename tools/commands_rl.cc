@@ -99,9 +99,13 @@ void RunEval(const EvalArgs& args) {
   env->Seed(args.seed);
   const rl::EvalResult r =
       rl::EvaluateGreedy([&](const double* o, double* a) { runner->ActGreedy(o, a); }, *env, args.episodes);
-  for (size_t i = 0; i < r.returns.size(); ++i) std::printf("  episode %zu  return %.2f\n", i, r.returns[i]);
-  std::printf("%s on %s: mean return %.2f ± %.2f (standard error, %d episodes, seed %llu)\n", args.policy.c_str(),
-              args.env.c_str(), r.mean_return, r.std_error, args.episodes, static_cast<unsigned long long>(args.seed));
+  for (size_t i = 0; i < r.returns.size(); ++i) {
+    std::printf("  episode %zu  return %.2f  length %lld%s\n", i, r.returns[i], static_cast<long long>(r.lengths[i]),
+                r.truncated[i] ? "  (time limit)" : "");
+  }
+  std::printf("%s on %s: mean return %.2f ± %.2f (standard error, %d episodes, seed %llu), mean length %.1f\n",
+              args.policy.c_str(), args.env.c_str(), r.mean_return, r.std_error, args.episodes,
+              static_cast<unsigned long long>(args.seed), r.mean_length);
 }
 
 }  // namespace

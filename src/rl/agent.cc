@@ -435,6 +435,8 @@ EvalResult EvaluateGreedy(const std::function<void(const double*, double*)>& act
       ret += s.reward;
     } while (!s.terminated && !s.truncated);
     r.returns.push_back(ret);
+    r.lengths.push_back(env.elapsed_steps());
+    r.truncated.push_back(!s.terminated);
     length_sum += static_cast<double>(env.elapsed_steps());
   }
   double mean = 0.0;

@@ -8,6 +8,8 @@
 
 #include <gtest/gtest.h>
 
+#include "vild/envs/box2d/lunar_lander.h"
+
 #include "../testing/csv.h"
 #include "../testing/point_env.h"
 
@@ -243,6 +245,33 @@ TEST(TrainerTest, InitPolicyNamesTheFileWhenFamilyHiddenOrActivationDiffer) {
   expect_error(*other_act, file, "activation");
   expect_error(*other_act, dir + "/missing.pt", "does not exist");
   fs::remove_all(dir);
+}
+
+// Each evaluation episode reports its length and how it ended: the point task's 50-step time limit, the
+// heuristic lander's own landing (well before LunarLander's 1000-step limit).
+TEST(EvaluateGreedyTest, LengthsAre50AtTheTimeLimitAndLanderEpisodesEndBefore1000ByTermination) {
+  PointEnv point;
+  point.Seed(3);
+  const EvalResult r = EvaluateGreedy([](const double*, double* a) { a[0] = a[1] = 0.0; }, point, 4);
+  EXPECT_EQ(r.lengths, std::vector<int64_t>({50, 50, 50, 50}));
+  EXPECT_EQ(r.truncated, std::vector<bool>({true, true, true, true}));
+  EXPECT_DOUBLE_EQ(r.mean_length, 50.0);
+  LunarLander lander;
+  lander.Seed(3);
+  const EvalResult l = EvaluateGreedy(
+      [](const double* o, double* a) {
+        const auto h = LunarLanderHeuristic(o);
+        a[0] = h[0], a[1] = h[1];
+      },
+      lander, 3);
+  ASSERT_EQ(l.lengths.size(), 3u);
+  double sum = 0.0;
+  for (size_t i = 0; i < 3; ++i) {
+    EXPECT_LT(l.lengths[i], 1000) << "episode " << i;
+    EXPECT_FALSE(l.truncated[i]) << "episode " << i;
+    sum += static_cast<double>(l.lengths[i]);
+  }
+  EXPECT_DOUBLE_EQ(l.mean_length, sum / 3.0);
 }
 
 TEST(TrainerTest, MissingCheckpointIsNamed) {

@@ -92,6 +92,8 @@ struct EvalResult {
   double std_error = 0.0;
   double mean_length = 0.0;
   std::vector<double> returns;
+  std::vector<int64_t> lengths;  // steps per episode
+  std::vector<bool> truncated;   // the episode ended at the time limit, not by the env's own termination
 };
 EvalResult EvaluateGreedy(const std::function<void(const double*, double*)>& act, Env& env, int episodes);
 
