@@ -290,13 +290,32 @@ torch::Tensor Vild::PosteriorLossPart(const torch::Tensor& obs, const torch::Ten
   return loss + l2;
 }
 
-PosteriorStep Vild::UpdatePosterior(const torch::Tensor& index, double entropy_coef) {
-  const torch::Tensor obs = demos_.obs.index_select(0, index);    // (B, ds)
-  const torch::Tensor u = demos_.actions.index_select(0, index);  // (B, da)
-  const torch::Tensor k = demos_.k.index_select(0, index);        // (B)
-  const torch::Tensor eps = at::randn({index.size(0), act_dim_}, gen_, torch::kFloat32);  // (B, da)
-  const torch::Tensor c_min = noise_->C(k).detach().min();  // () over the whole batch, like the means
+DemoRows Vild::GatherDemos(const torch::Tensor& index) {
   const int64_t b = index.size(0);
+  DemoRows rows{torch::empty({b, obs_dim_}, demos_.obs.options()), torch::empty({b, act_dim_}, demos_.actions.options()),
+                demos_.k.index_select(0, index)};
+  nn::RunShards(sharding_, [&](int s) {  // copies of random rows: the halves on the update threads
+    torch::NoGradGuard no_grad;
+    const auto [lo, hi] = nn::ShardRows(b, s, sharding_.shards);
+    const torch::Tensor part = index.slice(0, lo, hi);
+    torch::Tensor obs = rows.obs.slice(0, lo, hi), u = rows.u.slice(0, lo, hi);  // views written in place
+    torch::index_select_out(obs, demos_.obs, 0, part);
+    torch::index_select_out(u, demos_.actions, 0, part);
+  });
+  return rows;
+}
+
+PosteriorStep Vild::UpdatePosterior(const torch::Tensor& index, double entropy_coef) {
+  return UpdatePosterior(GatherDemos(index), entropy_coef);
+}
+
+PosteriorStep Vild::UpdatePosterior(const DemoRows& rows, double entropy_coef) {
+  const torch::Tensor& obs = rows.obs;  // (B, ds)
+  const torch::Tensor& u = rows.u;      // (B, da)
+  const torch::Tensor& k = rows.k;      // (B)
+  const int64_t b = obs.size(0);
+  const torch::Tensor eps = at::randn({b, act_dim_}, gen_, torch::kFloat32);  // (B, da)
+  const torch::Tensor c_min = noise_->C(k).detach().min();                 // () over the whole batch, like the means
   nn::FrozenParameters frozen(*reward_net_);  // r_phi is a constant here (the reference computes and discards its grads)
   std::array<torch::Tensor, 2> std_sum, loss_part;
   posterior_opt_->zero_grad();
@@ -328,11 +347,13 @@ torch::Tensor Vild::NoiseLoss(const torch::Tensor& u, const torch::Tensor& a, co
   return 0.5 * (u - a).pow(2).div(c).mean() - 0.5 * sigma * sigma * c.reciprocal().mean() + 0.5 * c.log().mean();
 }
 
-double Vild::UpdateNoise(const torch::Tensor& index) {
-  const torch::Tensor obs = demos_.obs.index_select(0, index);    // (B, ds)
-  const torch::Tensor u = demos_.actions.index_select(0, index);  // (B, da)
-  const torch::Tensor k = demos_.k.index_select(0, index);        // (B)
-  const torch::Tensor eps = at::randn({index.size(0), act_dim_}, gen_, torch::kFloat32);  // (B, da)
+double Vild::UpdateNoise(const torch::Tensor& index) { return UpdateNoise(GatherDemos(index)); }
+
+double Vild::UpdateNoise(const DemoRows& rows) {
+  const torch::Tensor& obs = rows.obs;  // (B, ds)
+  const torch::Tensor& u = rows.u;      // (B, da)
+  const torch::Tensor& k = rows.k;      // (B)
+  const torch::Tensor eps = at::randn({obs.size(0), act_dim_}, gen_, torch::kFloat32);  // (B, da)
   const torch::Tensor a = SamplePosterior(obs, u, k, eps);  // (B, da): one fresh q_psi sample
   const torch::Tensor loss = NoiseLoss(u, a, k);
   noise_opt_->zero_grad();
@@ -487,10 +508,11 @@ VildMetrics Vild::DiscriminatorCall(const torch::Tensor& agent_obs, const torch:
   for (int i = 0; i < m.q_steps; ++i) {  // q_psi, then omega, each repetition on its own uniform batch
     const torch::Tensor index = UniformIndex();
     if (i == 0) first_index = index;
-    const PosteriorStep q = UpdatePosterior(index, entropy_coef);
+    const DemoRows rows = GatherDemos(index);  // one gather for both steps
+    const PosteriorStep q = UpdatePosterior(rows, entropy_coef);
     m.posterior_loss = q.loss;
     m.posterior_std = q.mean_std;
-    m.noise_loss = UpdateNoise(index);
+    m.noise_loss = UpdateNoise(rows);
   }
   torch::Tensor index, weight;
   if (config_.importance_sampling == "none") {
@@ -501,11 +523,10 @@ VildMetrics Vild::DiscriminatorCall(const torch::Tensor& agent_obs, const torch:
     index = is.index;
     weight = is.weight;
   }
-  const torch::Tensor obs = demos_.obs.index_select(0, index);  // (B, ds)
-  const torch::Tensor u = demos_.actions.index_select(0, index), k = demos_.k.index_select(0, index);
+  const DemoRows rows = GatherDemos(index);
   const torch::Tensor eps = at::randn({index.size(0), act_dim_}, gen_, torch::kFloat32);  // (B, da)
-  const torch::Tensor a_tilde = SamplePosterior(obs, u, k, eps);  // (B, da): one q_psi sample per demo, detached
-  UpdateReward(obs, a_tilde, weight, agent_obs, agent_actions, &m);
+  const torch::Tensor a_tilde = SamplePosterior(rows.obs, rows.u, rows.k, eps);  // (B, da): one q_psi sample per demo
+  UpdateReward(rows.obs, a_tilde, weight, agent_obs, agent_actions, &m);
   m.calls = ++calls_;
   return m;
 }

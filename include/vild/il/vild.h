@@ -120,6 +120,13 @@ struct IsBatch {
   std::vector<double> proposal;  // (K) p~(k)
 };
 
+// Demonstration rows gathered for one step.
+struct DemoRows {
+  torch::Tensor obs;  // (B, ds)
+  torch::Tensor u;    // (B, da) the noisy demonstrated actions
+  torch::Tensor k;    // (B) int64 demonstrator ids
+};
+
 // One q_psi step: its loss and the batch's mean pre-tanh sigma (how spread the denoised actions a~ still are).
 struct PosteriorStep {
   double loss = 0.0;
@@ -163,8 +170,11 @@ class Vild {
 
   // The building blocks (public for tests).
   torch::Tensor UniformIndex();                                   // (B) first B of a fresh permutation
+  DemoRows GatherDemos(const torch::Tensor& index);  // the rows at index (B), halves on the update threads
   PosteriorStep UpdatePosterior(const torch::Tensor& index, double entropy_coef);
+  PosteriorStep UpdatePosterior(const DemoRows& rows, double entropy_coef);
   double UpdateNoise(const torch::Tensor& index);
+  double UpdateNoise(const DemoRows& rows);
   IsBatch ImportanceSample();
   std::vector<double> Proposal() const;                           // (K) p~(k)
   double UpdateReward(const torch::Tensor& demo_obs, const torch::Tensor& demo_actions, const torch::Tensor& weight,
