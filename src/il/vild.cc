@@ -416,21 +416,24 @@ IsBatch Vild::ImportanceSample() {
 double Vild::UpdateReward(const torch::Tensor& demo_obs, const torch::Tensor& demo_actions, const torch::Tensor& weight,
                           const torch::Tensor& agent_obs, const torch::Tensor& agent_actions, VildMetrics* metrics) {
   // WGAN-GP inputs: per-row mixes of (s, a~) and agent (s, a); the larger batch is cut to the smaller by a
-  // permutation. Drawn before the batch is cut into halves, so the halves share one draw.
-  torch::Tensor mix;  // (n, ds + da)
+  // permutation. Drawn here, before the batch is cut into halves; each half then blends its own rows.
+  const int64_t b = demo_obs.size(0), f = agent_obs.size(0), n = config_.gp_lambda > 0 ? std::min(b, f) : 0;
+  torch::Tensor real_rows, fake_rows, alpha;  // (n) row picks, (n, 1) blend weights
   if (config_.gp_lambda > 0) {
-    torch::Tensor real = torch::cat({demo_obs, demo_actions}, 1).detach();    // (B, ds + da)
-    torch::Tensor fake = torch::cat({agent_obs, agent_actions}, 1).detach();  // (F, ds + da)
-    const int64_t n = std::min(real.size(0), fake.size(0));
-    if (real.size(0) >= fake.size(0)) {
-      real = real.index_select(0, torch::randperm(real.size(0), gen_, torch::kLong).slice(0, 0, n));
-    } else {
-      fake = fake.index_select(0, torch::randperm(fake.size(0), gen_, torch::kLong).slice(0, 0, n));
-    }
-    const torch::Tensor alpha = at::rand({n, 1}, gen_, torch::kFloat32);  // (n, 1)
-    mix = alpha * real + (1 - alpha) * fake;
+    const torch::Tensor pick = torch::randperm(std::max(b, f), gen_, torch::kLong).slice(0, 0, n);  // (n)
+    const torch::Tensor first = torch::arange(n, torch::kLong);                                   // (n)
+    real_rows = b >= f ? pick : first;
+    fake_rows = b >= f ? first : pick;
+    alpha = at::rand({n, 1}, gen_, torch::kFloat32);
   }
-  const int64_t b = demo_obs.size(0), f = agent_obs.size(0), n = mix.defined() ? mix.size(0) : 0;
+  // Rows [lo, hi) of the mix alpha (s, a~) + (1 - alpha) (s, a) over the picked rows: (hi - lo, ds + da).
+  auto mix_rows = [&](int64_t lo, int64_t hi) {
+    torch::NoGradGuard no_grad;  // the inputs are detached, as the reference's
+    const torch::Tensor r = real_rows.slice(0, lo, hi), q = fake_rows.slice(0, lo, hi), w = alpha.slice(0, lo, hi);
+    const torch::Tensor real = torch::cat({demo_obs.index_select(0, r), demo_actions.index_select(0, r)}, 1);
+    const torch::Tensor fake = torch::cat({agent_obs.index_select(0, q), agent_actions.index_select(0, q)}, 1);
+    return (w * real + (1 - w) * fake).detach();
+  };
   const double bd = static_cast<double>(b), fd = static_cast<double>(f);
   const bool linear = config_.loss == "linear";
   const double demo_label = config_.negative_reward ? 0.0 : 1.0;  // log-sigmoid: swapped with negative rewards
@@ -463,7 +466,7 @@ double Vild::UpdateReward(const torch::Tensor& demo_obs, const torch::Tensor& de
     if (n > 0) {
       const auto [glo, ghi] = nn::ShardRows(n, s, sharding_.shards);
       // Gradient of D's full output at the mixes, by the chain rule as ordinary ops (one backward pass for gp).
-      const auto [d, grad_d] = reward_net_->LogitAndInputGrad(mix.slice(0, glo, ghi));  // (n_s), (n_s, ds + da)
+      const auto [d, grad_d] = reward_net_->LogitAndInputGrad(mix_rows(glo, ghi));  // (n_s), (n_s, ds + da)
       torch::Tensor grad = grad_d;
       if (linear) {  // D = bound * sigmoid(d)
         const torch::Tensor sig = torch::sigmoid(d);
