@@ -418,20 +418,21 @@ double Vild::UpdateReward(const torch::Tensor& demo_obs, const torch::Tensor& de
   // WGAN-GP inputs: per-row mixes of (s, a~) and agent (s, a); the larger batch is cut to the smaller by a
   // permutation. Drawn here, before the batch is cut into halves; each half then blends its own rows.
   const int64_t b = demo_obs.size(0), f = agent_obs.size(0), n = config_.gp_lambda > 0 ? std::min(b, f) : 0;
-  torch::Tensor real_rows, fake_rows, alpha;  // (n) row picks, (n, 1) blend weights
+  torch::Tensor pick, alpha;  // (n) rows of the larger batch, (n, 1) blend weights; the smaller is taken in order
   if (config_.gp_lambda > 0) {
-    const torch::Tensor pick = torch::randperm(std::max(b, f), gen_, torch::kLong).slice(0, 0, n);  // (n)
-    const torch::Tensor first = torch::arange(n, torch::kLong);                                   // (n)
-    real_rows = b >= f ? pick : first;
-    fake_rows = b >= f ? first : pick;
+    pick = torch::randperm(std::max(b, f), gen_, torch::kLong).slice(0, 0, n);
     alpha = at::rand({n, 1}, gen_, torch::kFloat32);
   }
-  // Rows [lo, hi) of the mix alpha (s, a~) + (1 - alpha) (s, a) over the picked rows: (hi - lo, ds + da).
+  // Rows [lo, hi) of the mix alpha (s, a~) + (1 - alpha) (s, a): (hi - lo, ds + da).
   auto mix_rows = [&](int64_t lo, int64_t hi) {
     torch::NoGradGuard no_grad;  // the inputs are detached, as the reference's
-    const torch::Tensor r = real_rows.slice(0, lo, hi), q = fake_rows.slice(0, lo, hi), w = alpha.slice(0, lo, hi);
-    const torch::Tensor real = torch::cat({demo_obs.index_select(0, r), demo_actions.index_select(0, r)}, 1);
-    const torch::Tensor fake = torch::cat({agent_obs.index_select(0, q), agent_actions.index_select(0, q)}, 1);
+    auto rows = [&](const torch::Tensor& obs, const torch::Tensor& act, bool picked) {
+      const torch::Tensor r = pick.slice(0, lo, hi);
+      return picked ? torch::cat({obs.index_select(0, r), act.index_select(0, r)}, 1)
+                    : torch::cat({obs.slice(0, lo, hi), act.slice(0, lo, hi)}, 1);
+    };
+    const torch::Tensor real = rows(demo_obs, demo_actions, b >= f), fake = rows(agent_obs, agent_actions, b < f);
+    const torch::Tensor w = alpha.slice(0, lo, hi);
     return (w * real + (1 - w) * fake).detach();
   };
   const double bd = static_cast<double>(b), fd = static_cast<double>(f);

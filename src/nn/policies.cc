@@ -131,9 +131,7 @@ void SoftUpdate(torch::nn::Module& target, const torch::nn::Module& source, doub
   torch::NoGradGuard no_grad;
   const auto tp = target.parameters(), sp = source.parameters();
   if (tp.size() != sp.size()) throw std::logic_error("SoftUpdate: modules have different parameter counts");
-  std::vector<int64_t> cost;
-  for (const torch::Tensor& p : tp) cost.push_back(p.numel());
-  ForEachBalanced(parallel, cost, [&](size_t i) { tp[i].mul_(1.0 - tau).add_(sp[i], tau); });
+  ForEachParameter(parallel, tp, [&](size_t i) { tp[i].mul_(1.0 - tau).add_(sp[i], tau); });
 }
 
 void HardUpdate(torch::nn::Module& target, const torch::nn::Module& source) {

@@ -55,6 +55,12 @@ void ForEachBalanced(bool parallel, const std::vector<int64_t>& cost, const std:
   });
 }
 
+void ForEachParameter(bool parallel, const std::vector<torch::Tensor>& params, const std::function<void(size_t)>& fn) {
+  std::vector<int64_t> cost;
+  for (const torch::Tensor& p : params) cost.push_back(p.numel());
+  ForEachBalanced(parallel, cost, fn);
+}
+
 std::pair<int64_t, int64_t> ShardRows(int64_t n, int shard, int shards) {
   if (shards == 1) return {0, n};
   const int64_t half = n / 2;
@@ -72,9 +78,7 @@ void ShardedBackward(const Sharding& sharding, const std::vector<torch::Tensor>&
                                                           /*allow_unused=*/true);
   });
   torch::NoGradGuard no_grad;
-  std::vector<int64_t> cost;
-  for (const torch::Tensor& p : params) cost.push_back(p.numel());
-  ForEachBalanced(sharding.parallel && sharding.shards > 1, cost, [&](size_t i) {
+  ForEachParameter(sharding.parallel && sharding.shards > 1, params, [&](size_t i) {
     torch::Tensor g;
     for (int s = 0; s < sharding.shards; ++s) {
       if (grads[static_cast<size_t>(s)].empty()) continue;  // that shard had no rows

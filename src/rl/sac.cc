@@ -87,11 +87,10 @@ Sac::Sac(const EnvSpec& spec, const SacConfig& config, uint64_t seed)
 
   log_alpha_ = torch::full({1}, config_.init_log_alpha, torch::TensorOptions().dtype(torch::kFloat32))
                    .requires_grad_(true);
-  const bool parallel = config_.update_threads > 1;
   actor_opt_ = std::make_unique<nn::FusedAdam>(policy_->parameters(), torch::optim::AdamOptions(config_.actor_lr),
-                                               parallel);
+                                               parallel());
   critic_opt_ = std::make_unique<nn::FusedAdam>(critic_->parameters(), torch::optim::AdamOptions(config_.critic_lr),
-                                                parallel);
+                                                parallel());
   alpha_opt_ = std::make_unique<nn::FusedAdam>(std::vector<torch::Tensor>{log_alpha_},
                                                torch::optim::AdamOptions(config_.alpha_lr));
   obs_scratch_ = torch::zeros({1, obs_dim_}, torch::kFloat32);
@@ -137,7 +136,7 @@ std::optional<SacMetrics> Sac::MaybeUpdate(int64_t total_steps) {
 }
 
 ReplayBatch Sac::SampleBatch() {
-  ReplayBatch batch = replay_.Sample(config_.batch_size, gen_, config_.update_threads > 1);
+  ReplayBatch batch = replay_.Sample(config_.batch_size, gen_, parallel());
   if (reward_fn_) {
     torch::NoGradGuard no_grad;  // the reward model is a fixed function for the RL step
     torch::Tensor r = reward_fn_(batch.obs, batch.action, batch.next_obs);  // (B)
@@ -161,7 +160,7 @@ SacMetrics Sac::Update(const ReplayBatch& batch) {
   const torch::Tensor eps_actor = at::randn({b, act_dim_}, gen_, torch::kFloat32);  // (B, act_dim)
   const double rows = static_cast<double>(config_.antithetic ? 2 * b : b);          // the losses' mean is over these
   auto noise = [&](const torch::Tensor& eps) { return config_.antithetic ? torch::cat({eps, -eps}) : eps; };
-  const nn::Sharding sharding{nn::kShards, config_.update_threads > 1};
+  const nn::Sharding sharding{nn::kShards, parallel()};
 
   // --- Critic: soft TD target, with the next action from the TARGET policy, antithetic pairs stacked ---
   std::array<torch::Tensor, nn::kShards> q1_sum;  // () per shard, for the metric

@@ -32,6 +32,8 @@ void RunConcurrently(bool parallel, const std::function<void()>& first, const st
 // each update thread when `parallel` (else in order), with the caller's grad mode. For independent per-item work
 // (an optimizer step or a soft update per parameter): the numbers are those of running them in turn.
 void ForEachBalanced(bool parallel, const std::vector<int64_t>& cost, const std::function<void(size_t)>& fn);
+// ForEachBalanced over params, each costing its element count.
+void ForEachParameter(bool parallel, const std::vector<torch::Tensor>& params, const std::function<void(size_t)>& fn);
 
 // Rows [begin, end) of shard s of n rows cut into `shards` parts: the first half, then the rest.
 std::pair<int64_t, int64_t> ShardRows(int64_t n, int shard, int shards);

@@ -99,6 +99,8 @@ class Sac {
   at::Generator& generator() { return gen_; }
 
  private:
+  // The updates' halves, optimizer passes and copies run on two threads (nn/sharded.h).
+  bool parallel() const { return config_.update_threads > 1; }
   // x repeated to match Noise(): (B, ...) -> (2B, ...) when antithetic.
   torch::Tensor Pair(const torch::Tensor& x) const;
 
