@@ -46,13 +46,18 @@ DiagGaussian GaussianPolicyImpl::forward(const torch::Tensor& obs) {
     const float* p = log_std_c.data_ptr<float>();
     for (int64_t d = 0; d < mean.size(1); ++d) {
       m[d] = std::tanh(m[d]);
-      l[d] = std::clamp(p[d], static_cast<float>(kLogStdMin), static_cast<float>(kLogStdMax));
+      l[d] = std::clamp(p[d], static_cast<float>(options_.log_std_min), static_cast<float>(kLogStdMax));
     }
     return DiagGaussian{mean, ls};
   }
   torch::Tensor mean = torch::tanh(mean_net_->forward(obs));                          // (B, act_dim)
-  torch::Tensor ls = torch::clamp(log_std, kLogStdMin, kLogStdMax).expand_as(mean);  // (B, act_dim)
+  torch::Tensor ls = torch::clamp(log_std, options_.log_std_min, kLogStdMax).expand_as(mean);  // (B, act_dim)
   return DiagGaussian{mean, ls};
+}
+
+void GaussianPolicyImpl::ProjectLogStd() {
+  torch::NoGradGuard no_grad;
+  log_std.clamp_min_(options_.log_std_min);
 }
 
 torch::Tensor GaussianPolicyImpl::Act(const torch::Tensor& obs, bool deterministic, at::Generator& gen) {

@@ -197,6 +197,7 @@ class OnPolicyAgent final : public Agent {
     const auto& c = impl_.config();
     torch::serialize::InputArchive policy = OpenPolicyForInit(path, env_->spec(), false, c.hidden, c.activation);
     impl_.policy()->load(policy);
+    impl_.policy()->ProjectLogStd();  // a warm start below this run's log-std floor starts at the floor
   }
 
  private:

@@ -25,6 +25,9 @@ void TrpoConfig::Validate() const {
   Require("trpo", value_lr > 0, "value_lr", value_lr, "> 0");
   Require("trpo", value_epochs >= 0, "value_epochs", value_epochs, ">= 0");
   Require("trpo", value_batch >= 1, "value_batch", value_batch, ">= 1");
+  Require("trpo", log_std_min >= nn::kLogStdMin && log_std_min < nn::kLogStdMax, "log_std_min", log_std_min,
+          "in [-20, 2)");
+  Require("trpo", log_std_init >= log_std_min, "log_std_init", log_std_init, ">= log_std_min");
   Require("trpo", !hidden.empty(), "hidden", hidden.size(), "a non-empty list of layer widths");
   nn::ParseActivation(activation);
   Require("trpo", update_threads == 1 || update_threads == 2, "update_threads", update_threads, "1 or 2");
@@ -55,7 +58,8 @@ Trpo::Trpo(const EnvSpec& spec, const TrpoConfig& config, uint64_t seed)
   config_.Validate();
   const nn::Activation act = nn::ParseActivation(config_.activation);
   policy_ = nn::GaussianPolicy(
-      nn::PolicyOptions{spec.obs_dim(), spec.act_dim(), config_.hidden, act, config_.log_std_init});
+      nn::PolicyOptions{spec.obs_dim(), spec.act_dim(), config_.hidden, act, config_.log_std_init,
+                        config_.log_std_min});
   value_ = nn::ValueNet(spec.obs_dim(), config_.hidden, act);
   nn::InitLinears(*policy_, gen_);  // one seed fixes the initialisation; nothing global is seeded
   nn::InitLinears(*value_, gen_);
@@ -193,6 +197,7 @@ void Trpo::PolicyStep(const torch::Tensor& obs, const torch::Tensor& act, const 
       }
     }
     if (m.step_fraction == 0.0) nn::SetFlatParameters(params, theta_old);  // no acceptable step: keep the old policy
+    policy_->ProjectLogStd();  // the forward pass already clamped to the floor; the parameter follows
     const nn::DiagGaussian dist = policy_->forward(obs);
     m.entropy = dist.Entropy().mean().item<double>();
     m.std_mean = torch::exp(dist.log_std).mean().item<double>();

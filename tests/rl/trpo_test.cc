@@ -118,6 +118,29 @@ TEST(TrpoTest, LearnsPointTaskFromMinus40ToBetterThanMinus6In30Iterations) {
   EXPECT_GT(after, -6.0);
 }
 
+// The point task drives the std down (measured without a floor: 0.60 after 30 iterations); with log_std_min =
+// log 0.7 every entry stays at or above 0.7, and the parameter itself is raised to the floor.
+TEST(TrpoTest, LogStdMinHoldsStdAtOrAbove0p7Over30Iterations) {
+  const auto run = [](double log_std_min) {
+    PointEnv env;
+    TrpoConfig cfg;
+    cfg.gamma = 0.99;
+    cfg.log_std_min = log_std_min;
+    Trpo trpo(env.spec(), cfg, 7);
+    OnPolicyCollector collector(env, 7);
+    double std_mean = 0.0;
+    for (int it = 0; it < 30; ++it) std_mean = trpo.Update(Collect(trpo, collector)).std_mean;
+    return std::make_pair(std_mean, trpo.policy()->log_std.min().item<double>());
+  };
+  const auto [free_std, free_min] = run(-20.0);
+  const auto [floored_std, floored_min] = run(std::log(0.7));
+  std::printf("  mean std after 30 iterations: %.3f free, %.3f with the 0.7 floor\n", free_std, floored_std);
+  EXPECT_LT(free_std, 0.7);
+  EXPECT_GE(floored_std, 0.7 - 1e-6);
+  EXPECT_GE(floored_min, std::log(0.7) - 1e-6);
+  EXPECT_LT(free_min, std::log(0.7));
+}
+
 // The metrics of `iterations` updates on the point task, seed 11, with `threads` update threads.
 std::vector<double> RunIterations(int iterations, int threads) {
   return testing_util::RunPointIterations<Trpo, TrpoConfig>(iterations, threads, [](const TrpoMetrics& m) {
@@ -171,6 +194,14 @@ TEST(TrpoConfigTest, ValidateNamesFieldAndValue) {
   cfg = TrpoConfig{};
   cfg.activation = "sigmoid";
   EXPECT_THROW(cfg.Validate(), std::invalid_argument);
+  cfg = TrpoConfig{};
+  cfg.log_std_min = 2.0;
+  try {
+    cfg.Validate();
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("trpo.log_std_min must be in [-20, 2), got 2"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

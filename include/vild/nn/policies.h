@@ -29,10 +29,11 @@ struct PolicyOptions {
   std::vector<int64_t> hidden = {100, 100};
   Activation activation = Activation::kTanh;
   double log_std_init = 0.0;
+  double log_std_min = kLogStdMin;  // lower clamp of the TRPO/PPO log-std (the reference's -20)
 };
 
-// TRPO/PPO policy: mean = tanh(MLP(s)) in [-1, 1]; state-independent log-std (init 0) clamped to [-20, 2]
-// in the forward pass; actions are unsquashed Gaussian samples; the test action is the mean.
+// TRPO/PPO policy: mean = tanh(MLP(s)) in [-1, 1]; state-independent log-std (init 0) clamped to
+// [log_std_min, 2] in the forward pass; actions are unsquashed Gaussian samples; the test action is the mean.
 class GaussianPolicyImpl : public torch::nn::Module {
  public:
   explicit GaussianPolicyImpl(const PolicyOptions& options);
@@ -40,6 +41,8 @@ class GaussianPolicyImpl : public torch::nn::Module {
   torch::Tensor Act(const torch::Tensor& obs, bool deterministic, at::Generator& gen);  // (B, act_dim)
   const PolicyOptions& options() const { return options_; }
   Mlp& mean_net() { return mean_net_; }  // mean = tanh(mean_net(s))
+  // Raises log-std entries below log_std_min to it, so a saved policy holds the std it acts with.
+  void ProjectLogStd();
   torch::Tensor log_std;  // (1, act_dim) parameter
 
  private:

@@ -34,6 +34,7 @@ struct TrpoConfig {
   std::vector<int64_t> hidden = {100, 100};
   std::string activation = "tanh";
   double log_std_init = 0.0;
+  double log_std_min = -20.0;        // floor of the policy's log-std (the reference's clamp); higher keeps noise
   bool timeout_as_terminal = false;  // true: time-limit ends do not bootstrap (the reference code)
   // Fisher-vector products: "analytic" (the reference code's Gaussian Fisher, J^T diag(1/sigma^2) J / N on the
   // mean's parameters and 2 on each log-std, J v by forward mode) or "double-backprop" (Hessian of the mean KL).
