@@ -1,5 +1,6 @@
 #include "vild/rl/trainer.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -83,6 +84,40 @@ void TruncateCsvAfter(const std::string& path, int64_t steps, int header_lines) 
   in.close();
   std::ofstream out(path, std::ios::trunc);
   for (const std::string& l : kept) out << l << "\n";
+}
+
+std::vector<std::string> AlignCsvColumns(const std::string& path, std::vector<std::string> keys) {
+  const auto split = [](const std::string& line) {
+    std::vector<std::string> cells;
+    std::stringstream ss(line);
+    std::string cell;
+    while (std::getline(ss, cell, ',')) cells.push_back(cell);
+    if (!line.empty() && line.back() == ',') cells.emplace_back();
+    return cells;
+  };
+  std::ifstream in(path);
+  std::string line;
+  if (!in || !std::getline(in, line)) return keys;
+  const std::vector<std::string> old = split(line);
+  if (old == keys) return keys;
+  for (const std::string& k : old) {
+    if (std::find(keys.begin(), keys.end(), k) == keys.end()) keys.push_back(k);
+  }
+  std::vector<size_t> source(keys.size(), old.size());  // old column of each new one (old.size(): none)
+  for (size_t i = 0; i < keys.size(); ++i) {
+    source[i] = static_cast<size_t>(std::find(old.begin(), old.end(), keys[i]) - old.begin());
+  }
+  std::string text;
+  for (size_t i = 0; i < keys.size(); ++i) text += (i ? "," : "") + keys[i];
+  text += "\n";
+  while (std::getline(in, line)) {
+    const std::vector<std::string> cells = split(line);
+    for (size_t i = 0; i < keys.size(); ++i) text += (i ? "," : "") + (source[i] < cells.size() ? cells[source[i]] : "");
+    text += "\n";
+  }
+  in.close();
+  WriteTextAtomically(path, text);
+  return keys;
 }
 
 void TrainerConfig::Validate() const {
@@ -187,6 +222,7 @@ void Trainer::Run(bool resume) {
     // Rows are evaluations; the checkpoint holds those before next_eval_ (one at its own step comes after it).
     TruncateCsvAfter(dir + "/progress.csv", next_eval_ - 1, 1);
     TruncateCsvAfter(dir + "/monitor.csv", steps_, 2);
+    csv_keys_ = AlignCsvColumns(dir + "/progress.csv", csv_keys_);  // a run started by a binary with other metrics
     if (hooks_ != nullptr) hooks_->OnResume(steps_);
   } else if (!dir.empty()) {
     std::string header;

@@ -132,6 +132,60 @@ TEST_P(KilledResumeTest, KilledAfterMidRunCheckpointThenResumedLogsTheStraightRu
 // The trainer's logic, whatever the algorithm; SAC's 4000 one-step iterations would add ~40 s under CTest.
 INSTANTIATE_TEST_SUITE_P(Algos, KilledResumeTest, testing::Values("trpo", "ppo"));
 
+// A run resumed by a binary that logs a new column `c` and no longer logs `old`: each value stays under its name.
+TEST(AlignCsvColumnsTest, TwoRowsKeepTheirValuesUnderTheirNamesWhenColumnCIsAddedAndOldDropped) {
+  const std::string dir = TempDir("align");
+  fs::create_directories(dir);
+  const std::string path = dir + "/progress.csv";
+  std::ofstream(path) << "a,b,old\n1,2,9\n3,,8\n";
+  const std::vector<std::string> keys = AlignCsvColumns(path, {"a", "c", "b"});
+  EXPECT_EQ(keys, (std::vector<std::string>{"a", "c", "b", "old"}));
+  std::ifstream in(path);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(text, "a,c,b,old\n1,,2,9\n3,,,8\n");
+  EXPECT_EQ(AlignCsvColumns(path, keys), keys) << "an aligned file is left as it is";
+  fs::remove_all(dir);
+}
+
+// Resuming a run whose progress.csv lacks one of today's columns (written by an older binary) logs the later
+// rows under today's header, the old rows' values under their own names.
+TEST(TrainerTest, ResumeUnderAnOlderHeaderRewritesItAndKeepsTheRowsAligned) {
+  const std::string dir = TempDir("old_header");
+  MakeTrainer("trpo", 2000, dir)->Run();
+  const std::string path = dir + "/progress.csv";
+  std::vector<std::string> lines;
+  {
+    std::ifstream in(path);
+    std::string line;
+    while (std::getline(in, line)) lines.push_back(line);
+  }
+  const std::vector<std::string> header = testing_util::SplitCsvLine(lines[0]);
+  const size_t dropped = header.size() - 1;  // the last column, as if the older binary had not logged it
+  {
+    std::ofstream out(path, std::ios::trunc);
+    for (const std::string& l : lines) {
+      std::vector<std::string> cells = testing_util::SplitCsvLine(l);
+      cells.resize(dropped);
+      for (size_t i = 0; i < cells.size(); ++i) out << (i ? "," : "") << cells[i];
+      out << "\n";
+    }
+  }
+  MakeTrainer("trpo", 4000, dir)->Run(/*resume=*/true);
+  std::ifstream in(path);
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(testing_util::SplitCsvLine(line), header);
+  int rows = 0;
+  while (std::getline(in, line)) {
+    const std::vector<std::string> cells = testing_util::SplitCsvLine(line);
+    ASSERT_EQ(cells.size(), header.size()) << line;
+    EXPECT_EQ(std::stoll(cells[0]), 1000 * rows) << "time/total_timesteps first, in order";
+    ++rows;
+  }
+  EXPECT_EQ(rows, 5);  // evaluations at 0, 1000, 2000, 3000, 4000
+  fs::remove_all(dir);
+}
+
 class AsyncEvalTest : public testing::TestWithParam<std::string> {};
 
 // The second-thread evaluation of a policy snapshot logs exactly what evaluating in line does: same returns at

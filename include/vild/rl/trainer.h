@@ -57,6 +57,11 @@ class TrainerHooks {
 // Keeps the header lines of a CSV file and the rows whose first column (total steps) is <= steps.
 void TruncateCsvAfter(const std::string& path, int64_t steps, int header_lines);
 
+// A CSV written under another header (a run resumed by a binary that logs other columns): rewrites it under the
+// columns `keys` followed by its own columns that `keys` lacks, each value kept under its name. Returns that
+// column list (`keys` itself when the header already equals it or the file does not exist).
+std::vector<std::string> AlignCsvColumns(const std::string& path, std::vector<std::string> keys);
+
 class Trainer {
  public:
   // `eval_env` is a separate instance, seeded once and never reseeded (the reference code's protocol).
