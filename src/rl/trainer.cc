@@ -103,7 +103,7 @@ std::vector<std::string> AlignCsvColumns(const std::string& path, std::vector<st
   for (const std::string& k : old) {
     if (std::find(keys.begin(), keys.end(), k) == keys.end()) keys.push_back(k);
   }
-  std::vector<size_t> source(keys.size(), old.size());  // old column of each new one (old.size(): none)
+  std::vector<size_t> source(keys.size());  // old column of each new one (old.size(): none)
   for (size_t i = 0; i < keys.size(); ++i) {
     source[i] = static_cast<size_t>(std::find(old.begin(), old.end(), keys[i]) - old.begin());
   }
@@ -112,7 +112,9 @@ std::vector<std::string> AlignCsvColumns(const std::string& path, std::vector<st
   text += "\n";
   while (std::getline(in, line)) {
     const std::vector<std::string> cells = split(line);
-    for (size_t i = 0; i < keys.size(); ++i) text += (i ? "," : "") + (source[i] < cells.size() ? cells[source[i]] : "");
+    for (size_t i = 0; i < keys.size(); ++i) {
+      text += (i ? "," : "") + (source[i] < cells.size() ? cells[source[i]] : std::string());
+    }
     text += "\n";
   }
   in.close();
