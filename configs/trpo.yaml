@@ -15,6 +15,7 @@ default:
   value_batch: 128
   hidden: [100, 100]
   activation: tanh
+  log_std_min: -20        # floor of the policy's log-std (the reference's clamp)
   steps: 5000000
   eval_every: 5000        # the paper logs max_step / 1000
   eval_episodes: 10
