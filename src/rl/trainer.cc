@@ -263,6 +263,10 @@ void Trainer::Run(bool resume) {
       if (!extra.empty()) last_hooks_ = std::move(extra);
     }
     elapsed_s_ = elapsed_before + std::chrono::duration<double>(Clock::now() - start).count();
+    // Log an evaluation as soon as its episodes are done rather than when the next one starts (the same row).
+    if (pending_ && pending_->result.wait_for(std::chrono::seconds(0)) == std::future_status::ready) {
+      FinishEvaluation();
+    }
     for (size_t i = 0; i < r.episode_returns.size(); ++i) {
       ++episodes_;
       recent_returns_.push_back(r.episode_returns[i]);

@@ -186,6 +186,25 @@ TEST(TrainerTest, ResumeUnderAnOlderHeaderRewritesItAndKeepsTheRowsAligned) {
   fs::remove_all(dir);
 }
 
+// An evaluation's row is logged once its episodes are done, not when the next evaluation starts: with in-line
+// evaluation and SAC's one-step iterations, the row of the evaluation at step N arrives at step N + 1 (N + 500 before).
+TEST(TrainerTest, EvaluationRowArrivesOneSacStepAfterItsStepNotAtTheNextEvaluation) {
+  const std::string dir = TempDir("row_timing");
+  auto agent = MakeAgent("sac", std::make_unique<PointEnv>(), SmallConfigs(), 42);
+  TrainerConfig config = Config(1500, dir, /*eval_async=*/false);
+  config.eval_every = 500;
+  Trainer trainer(config, std::move(agent), std::make_unique<PointEnv>(), 42);
+  std::vector<std::pair<int64_t, int64_t>> arrivals;  // (row's step, trainer's step when it was logged)
+  trainer.set_progress_callback([&](const ProgressInfo& p) { arrivals.emplace_back(p.steps, trainer.steps()); });
+  trainer.Run();
+  ASSERT_EQ(arrivals.size(), 4u);  // evaluations at 0, 500, 1000, 1500
+  for (size_t i = 0; i + 1 < arrivals.size(); ++i) {
+    EXPECT_EQ(arrivals[i].second, arrivals[i].first + 1) << "evaluation at step " << arrivals[i].first;
+  }
+  EXPECT_EQ(arrivals.back().second, 1500);  // the final one is finished when the run ends
+  fs::remove_all(dir);
+}
+
 class AsyncEvalTest : public testing::TestWithParam<std::string> {};
 
 // The second-thread evaluation of a policy snapshot logs exactly what evaluating in line does: same returns at
