@@ -19,6 +19,7 @@
 
 #include "cli_util.h"
 #include "commands.h"
+#include "vild/core/csv.h"
 #include "vild/core/stats.h"
 
 namespace vild::cli {
@@ -44,15 +45,6 @@ struct RunScore {
   std::optional<double> spearman_noise, spearman_return;
   std::vector<double> at_means;  // mean evaluation near each --at point (NaN: none there)
 };
-
-std::vector<std::string> SplitCsvLine(const std::string& line) {
-  std::vector<std::string> out;
-  std::stringstream ss(line);
-  std::string field;
-  while (std::getline(ss, field, ',')) out.push_back(field);
-  if (!line.empty() && line.back() == ',') out.emplace_back();
-  return out;
-}
 
 // Mean evaluation within `window` steps of `at`; NaN when there is none.
 double MeanNear(const std::vector<std::pair<int64_t, double>>& evals, double at, double window) {

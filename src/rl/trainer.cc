@@ -12,6 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "vild/core/csv.h"
 #include "vild/core/files.h"
 
 namespace vild::rl {
@@ -87,18 +88,10 @@ void TruncateCsvAfter(const std::string& path, int64_t steps, int header_lines) 
 }
 
 std::vector<std::string> AlignCsvColumns(const std::string& path, std::vector<std::string> keys) {
-  const auto split = [](const std::string& line) {
-    std::vector<std::string> cells;
-    std::stringstream ss(line);
-    std::string cell;
-    while (std::getline(ss, cell, ',')) cells.push_back(cell);
-    if (!line.empty() && line.back() == ',') cells.emplace_back();
-    return cells;
-  };
   std::ifstream in(path);
   std::string line;
   if (!in || !std::getline(in, line)) return keys;
-  const std::vector<std::string> old = split(line);
+  const std::vector<std::string> old = SplitCsvLine(line);
   if (old == keys) return keys;
   for (const std::string& k : old) {
     if (std::find(keys.begin(), keys.end(), k) == keys.end()) keys.push_back(k);
@@ -111,7 +104,7 @@ std::vector<std::string> AlignCsvColumns(const std::string& path, std::vector<st
   for (size_t i = 0; i < keys.size(); ++i) text += (i ? "," : "") + keys[i];
   text += "\n";
   while (std::getline(in, line)) {
-    const std::vector<std::string> cells = split(line);
+    const std::vector<std::string> cells = SplitCsvLine(line);
     for (size_t i = 0; i < keys.size(); ++i) {
       text += (i ? "," : "") + (source[i] < cells.size() ? cells[source[i]] : std::string());
     }

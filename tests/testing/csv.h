@@ -1,19 +1,10 @@
 #pragma once
-// Reading the CSV logs (progress.csv, monitor.csv) the trainer writes: plain comma-separated cells, no quoting.
+// Reading the CSV logs (progress.csv, monitor.csv) the trainer writes, with the library's own splitter.
 
-#include <sstream>
-#include <string>
-#include <vector>
+#include "vild/core/csv.h"
 
 namespace vild::testing_util {
 
-// The cells of one line; a trailing comma gives a trailing empty cell (an empty column of the last key).
-inline std::vector<std::string> SplitCsvLine(const std::string& line) {
-  std::vector<std::string> out;
-  std::stringstream ss(line);
-  for (std::string cell; std::getline(ss, cell, ',');) out.push_back(cell);
-  if (!line.empty() && line.back() == ',') out.emplace_back();
-  return out;
-}
+using vild::SplitCsvLine;
 
 }  // namespace vild::testing_util
