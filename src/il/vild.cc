@@ -375,6 +375,25 @@ std::vector<double> Vild::Proposal() const {
   return std::vector<double>(score.data_ptr<double>(), score.data_ptr<double>() + num_k_);
 }
 
+std::vector<double> Vild::RewardShares() const {
+  // Expected weight per batch slot that k carries: P(slot from k) x its weight (vild_method.md §1.8 step 3).
+  std::vector<double> share(static_cast<size_t>(num_k_));
+  const std::string& mode = config_.importance_sampling;
+  const double kk = static_cast<double>(num_k_);
+  const std::vector<double> p = Proposal();
+  for (int64_t k = 0; k < num_k_; ++k) {
+    const double pk = p[static_cast<size_t>(k)];
+    share[static_cast<size_t>(k)] =
+        mode == "none"          ? static_cast<double>(demos_.ranges[static_cast<size_t>(k)].size()) / demos_.size()
+        : mode == "truncated"   ? std::min(pk, 1.0 / kk)
+        : mode == "untruncated" ? 1.0 / kk
+                                : pk;  // unit weights
+  }
+  const double total = std::accumulate(share.begin(), share.end(), 0.0);
+  for (double& x : share) x /= total;
+  return share;
+}
+
 IsBatch Vild::ImportanceSample() {
   IsBatch out;
   out.proposal = Proposal();
@@ -573,6 +592,8 @@ std::vector<DemonstratorQuality> Vild::Quality() const {
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return q[a].c_mean < q[b].c_mean; });
   for (size_t r = 0; r < order.size(); ++r) q[order[r]].rank = static_cast<int>(r + 1);
+  const std::vector<double> share = RewardShares();
+  for (size_t k = 0; k < q.size(); ++k) q[k].reward_share = share[k];
   return q;
 }
 

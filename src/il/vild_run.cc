@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <stdexcept>
 
@@ -40,16 +41,17 @@ std::string FormatQualityTable(const QualityReport& report, const data::Dataset&
   std::sort(ranked.begin(), ranked.end(), [](auto* a, auto* b) { return a->rank < b->rank; });
   std::ostringstream out;
   char line[256];
-  std::snprintf(line, sizeof(line), "%4s %4s  %-20s %10s %12s %10s\n", "rank", "k", "name", "true noise",
-                "true return", "c_k (mean)");
+  std::snprintf(line, sizeof(line), "%4s %4s  %-20s %10s %12s %10s %13s\n", "rank", "k", "name", "true noise",
+                "true return", "c_k (mean)", "reward share");
   out << line;
   for (const auto* q : ranked) {
     const auto& info = demos.demonstrators[static_cast<size_t>(q->k)];
     char noise[32] = "-", ret[32] = "-";
     if (info.noise_level) std::snprintf(noise, sizeof(noise), "%.3f", *info.noise_level);
     if (info.true_mean_return) std::snprintf(ret, sizeof(ret), "%.1f", *info.true_mean_return);
-    std::snprintf(line, sizeof(line), "%4d %4lld  %-20s %10s %12s %10.4f\n", q->rank, static_cast<long long>(q->k),
-                  info.name.substr(0, 20).c_str(), noise, ret, q->c_mean);
+    std::snprintf(line, sizeof(line), "%4d %4lld  %-20s %10s %12s %10.4f %12.1f%%\n", q->rank,
+                  static_cast<long long>(q->k), info.name.substr(0, 20).c_str(), noise, ret, q->c_mean,
+                  100.0 * q->reward_share);
     out << line;
   }
   if (!std::isnan(report.spearman_noise)) {
@@ -80,7 +82,8 @@ std::string QualityJson(const QualityReport& report, const data::Dataset& demos)
                                                                              : nlohmann::json()},
                                   {"c", q.c},
                                   {"c_mean", q.c_mean},
-                                  {"rank", q.rank}});
+                                  {"rank", q.rank},
+                                  {"reward_share", q.reward_share}});
   }
   return j.dump(2) + "\n";
 }
@@ -135,17 +138,33 @@ void VildHooks::OnEvaluate(int64_t steps) {
     const std::string csv = out_dir_ + "/demonstrator_quality.csv";
     const bool fresh = !std::filesystem::exists(csv);
     std::ofstream out(csv, std::ios::app);
-    if (fresh) out << "total_timesteps,k,name,c_mean,rank\n";
+    if (fresh) {
+      for (size_t i = 0; i < csv_keys_.size(); ++i) out << (i ? "," : "") << csv_keys_[i];
+      out << "\n";
+    }
     for (const auto& q : report_.quality) {
-      out << steps << "," << q.k << "," << demos_.demonstrators[static_cast<size_t>(q.k)].name << "," << q.c_mean << ","
-          << q.rank << "\n";
+      std::ostringstream c_mean, share;
+      c_mean << q.c_mean;
+      share << q.reward_share;
+      const std::map<std::string, std::string> row = {
+          {"total_timesteps", std::to_string(steps)},       {"k", std::to_string(q.k)},
+          {"name", demos_.demonstrators[static_cast<size_t>(q.k)].name}, {"c_mean", c_mean.str()},
+          {"rank", std::to_string(q.rank)},                 {"reward_share", share.str()}};
+      for (size_t i = 0; i < csv_keys_.size(); ++i) {
+        const auto it = row.find(csv_keys_[i]);
+        out << (i ? "," : "") << (it == row.end() ? "" : it->second);  // a column only an older binary wrote
+      }
+      out << "\n";
     }
   }
   if (report_cb_) report_cb_(report_);
 }
 
 void VildHooks::OnResume(int64_t steps) {
-  if (!out_dir_.empty()) rl::TruncateCsvAfter(out_dir_ + "/demonstrator_quality.csv", steps, 1);
+  if (out_dir_.empty()) return;
+  const std::string csv = out_dir_ + "/demonstrator_quality.csv";
+  rl::TruncateCsvAfter(csv, steps, 1);
+  csv_keys_ = rl::AlignCsvColumns(csv, csv_keys_);  // a run started by a binary that wrote other columns
 }
 
 void VildHooks::Save(torch::serialize::OutputArchive& archive) const {

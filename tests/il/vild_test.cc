@@ -350,6 +350,24 @@ TEST_F(ImportanceSamplingTest, UntruncatedAndUnitModesGiveTheirWeights) {
   }
 }
 
+TEST_F(ImportanceSamplingTest, RewardSharesAre55_35_9_2PercentTruncatedAndQuartersUntruncated) {
+  // p~ = (100, 20, 5, 1) / 126; truncated: min(p~, 1/4) normalised = (0.25, 20/126, 5/126, 1/126) / sum.
+  const double z = 126.0, sum = 0.25 + 26.0 / z;
+  const std::vector<double> truncated = {0.25 / sum, (20 / z) / sum, (5 / z) / sum, (1 / z) / sum};
+  EXPECT_NEAR(truncated[0], 0.5478, 1e-4);  // the hand value the test name rounds
+  for (const std::string mode : {"truncated", "untruncated", "unit", "none"}) {
+    VildConfig cfg;
+    cfg.importance_sampling = mode;
+    Vild v(Demos(), cfg, "trpo", 1000, 1);
+    SetC(v);
+    const auto q = v.Quality();
+    for (size_t k = 0; k < 4; ++k) {
+      const double want = mode == "truncated" ? truncated[k] : mode == "unit" ? v.Proposal()[k] : 0.25;
+      EXPECT_NEAR(q[k].reward_share, want, 1e-6) << mode << " k " << k;  // log c is float32
+    }
+  }
+}
+
 TEST(VildScheduleTest, QStepsDropFromTenToOneAfterAQuarterOfTraining) {
   Vild v(TinyDemos(2, 8), VildConfig{}, "trpo", 4000, 1);
   const torch::Tensor s = torch::zeros({8, 1}), a = torch::zeros({8, 1});
@@ -558,6 +576,56 @@ TEST_P(VildResumeTest, SixHundredPlusResumeEqualsTwelveHundredStraight) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Algos, VildResumeTest, testing::Values("trpo", "sac"));
+
+TEST(VildResumeTest, ResumeUnderTheFiveColumnRankingLogAddsRewardShareAndKeepsEachValueInItsColumn) {
+  const data::Dataset demos = PointDemos({0.05, 0.5});
+  const std::string dir = TempDir("old_ranking_header");
+  VildConfig cfg;
+  cfg.batch_size = 64;
+  {
+    PointRun first = MakePointRun(demos, cfg, "trpo", 600, dir, 8, /*vild_total=*/1200);
+    first.vild->PretrainPosterior();
+    first.trainer->Run();
+  }
+  // The file as a binary without the reward_share column wrote it: drop the last column.
+  const std::string csv = dir + "/demonstrator_quality.csv";
+  std::vector<std::string> old_rows;
+  {
+    std::ifstream in(csv);
+    for (std::string l; std::getline(in, l);) old_rows.push_back(l.substr(0, l.rfind(',')));
+  }
+  ASSERT_EQ(old_rows.front(), "total_timesteps,k,name,c_mean,rank");
+  const int64_t old_last = std::stoll(old_rows.back().substr(0, old_rows.back().find(',')));
+  {
+    std::ofstream out(csv, std::ios::trunc);
+    for (const auto& l : old_rows) out << l << "\n";
+  }
+  PointRun resumed = MakePointRun(demos, cfg, "trpo", 1200, dir, 8);
+  resumed.trainer->Run(/*resume=*/true);
+  std::ifstream in(csv);
+  std::string header;
+  std::getline(in, header);
+  EXPECT_EQ(header, "total_timesteps,k,name,c_mean,rank,reward_share");
+  int old_seen = 0, new_seen = 0;
+  for (std::string l; std::getline(in, l);) {
+    const auto f = testing_util::SplitCsvLine(l);
+    ASSERT_EQ(f.size(), 6u) << l;
+    const int64_t steps = std::stoll(f[0]);
+    EXPECT_GE(std::stoi(f[4]), 1) << l;  // the rank stays under "rank"
+    if (f[5].empty()) {
+      ++old_seen;
+      EXPECT_LE(steps, old_last) << l;
+    } else {
+      ++new_seen;
+      EXPECT_GT(steps, old_last) << l;
+      EXPECT_GT(std::stod(f[5]), 0.0) << l;
+      EXPECT_LE(std::stod(f[5]), 1.0) << l;
+    }
+  }
+  EXPECT_EQ(old_seen, static_cast<int>(old_rows.size()) - 1);
+  EXPECT_GT(new_seen, 0);
+  fs::remove_all(dir);
+}
 
 TEST(VildRunConfigTest, LunarLanderResolvesToPpoLogSigmoidNegativeRewardsWithoutPenalty) {
   const std::string dir = VILD_TEST_CONFIG_DIR;

@@ -152,6 +152,7 @@ struct DemonstratorQuality {
   std::vector<double> c;  // (da) exp(log c_{k,d})
   double c_mean = 0.0;    // ||c_k||_1 / d_a: the arithmetic mean the reference code logs
   int rank = 0;           // 1 = best (smallest c_mean)
+  double reward_share = 0.0;  // k's expected share of the reward's demonstration term (sums to 1 over k)
 };
 
 class Vild {
@@ -177,6 +178,7 @@ class Vild {
   double UpdateNoise(const DemoRows& rows);
   IsBatch ImportanceSample();
   std::vector<double> Proposal() const;                           // (K) p~(k)
+  std::vector<double> RewardShares() const;                       // (K) DemonstratorQuality::reward_share
   double UpdateReward(const torch::Tensor& demo_obs, const torch::Tensor& demo_actions, const torch::Tensor& weight,
                       const torch::Tensor& agent_obs, const torch::Tensor& agent_actions, VildMetrics* metrics);
   torch::Tensor RewardFromLogit(const torch::Tensor& logit) const;  // the RL reward of a logit

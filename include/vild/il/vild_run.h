@@ -57,6 +57,7 @@ class VildHooks final : public rl::TrainerHooks {
   bool updated_ = false;
   double disc_seconds_ = 0.0;
   int64_t logged_k_ = 0;  // per-k c columns in progress.csv (at most 20)
+  std::vector<std::string> csv_keys_ = {"total_timesteps", "k", "name", "c_mean", "rank", "reward_share"};
   QualityReport report_;
   std::function<void(const QualityReport&)> report_cb_;
 };
