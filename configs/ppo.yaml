@@ -11,6 +11,7 @@ default:
   value_lr: 0.0003
   hidden: [100, 100]
   activation: relu
+  log_std_min: -20        # floor of the policy's log-std (the reference's clamp)
   steps: 5000000
   eval_every: 5000
   eval_episodes: 10

@@ -22,6 +22,9 @@ void PpoConfig::Validate() const {
   Require("ppo", value_lr > 0, "value_lr", value_lr, "> 0");
   Require("ppo", !hidden.empty(), "hidden", hidden.size(), "a non-empty list of layer widths");
   Require("ppo", update_threads == 1 || update_threads == 2, "update_threads", update_threads, "1 or 2");
+  Require("ppo", log_std_min >= nn::kLogStdMin && log_std_min < nn::kLogStdMax, "log_std_min", log_std_min,
+          "in [-20, 2)");
+  Require("ppo", log_std_init >= log_std_min, "log_std_init", log_std_init, ">= log_std_min");
   nn::ParseActivation(activation);
 }
 
@@ -30,7 +33,8 @@ Ppo::Ppo(const EnvSpec& spec, const PpoConfig& config, uint64_t seed)
   config_.Validate();
   const nn::Activation act = nn::ParseActivation(config_.activation);
   policy_ = nn::GaussianPolicy(
-      nn::PolicyOptions{spec.obs_dim(), spec.act_dim(), config_.hidden, act, config_.log_std_init});
+      nn::PolicyOptions{spec.obs_dim(), spec.act_dim(), config_.hidden, act, config_.log_std_init,
+                        config_.log_std_min});
   value_ = nn::ValueNet(spec.obs_dim(), config_.hidden, act);
   nn::InitLinears(*policy_, gen_);  // one seed fixes the initialisation; nothing global is seeded
   nn::InitLinears(*value_, gen_);
@@ -81,6 +85,7 @@ PpoMetrics Ppo::Update(const OnPolicyBatch& batch) {
           policy_opt_->zero_grad();
           policy_loss.backward();
           policy_opt_->step();
+          policy_->ProjectLogStd();  // the forward pass clamps to the floor; the parameter follows
         },
         [&] {
           value_loss = (value_->forward(obs) - returns).pow(2).mean();

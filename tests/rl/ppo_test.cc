@@ -1,5 +1,6 @@
 #include "vild/rl/ppo.h"
 
+#include <cmath>
 #include <sstream>
 
 #include <gtest/gtest.h>
@@ -78,6 +79,22 @@ TEST(PpoTest, SaveLoadRoundTripGivesIdenticalActionsAndNextUpdate) {
   EXPECT_EQ(ma.policy_loss, mb.policy_loss);
   EXPECT_EQ(ma.value_loss, mb.value_loss);
   EXPECT_EQ(ma.epochs, mb.epochs);
+}
+
+// As TrpoTest.LogStdMinHoldsStdAtOrAbove0p7Over30Iterations: the point task drives PPO's std down; with
+// log_std_min = log 0.7 every entry stays at or above 0.7, and the parameter itself is raised to the floor.
+TEST(PpoTest, LogStdMinHoldsStdAtOrAbove0p7Over30Iterations) {
+  const auto run = [](double log_std_min) {
+    PpoConfig cfg;
+    cfg.log_std_min = log_std_min;
+    return testing_util::RunPointStd<Ppo>(cfg, 30);
+  };
+  const auto free = run(-20.0), floored = run(std::log(0.7));
+  std::printf("  mean std after 30 iterations: %.3f free, %.3f with the 0.7 floor\n", free.std_mean, floored.std_mean);
+  EXPECT_LT(free.std_mean, 0.7);  // measured 0.647
+  EXPECT_GE(floored.std_mean, 0.7 - 1e-6);
+  EXPECT_GE(floored.log_std_min_entry, std::log(0.7) - 1e-6);
+  EXPECT_LT(free.log_std_min_entry, std::log(0.7));
 }
 
 TEST(PpoConfigTest, ValidateNamesFieldAndValue) {

@@ -122,23 +122,17 @@ TEST(TrpoTest, LearnsPointTaskFromMinus40ToBetterThanMinus6In30Iterations) {
 // log 0.7 every entry stays at or above 0.7, and the parameter itself is raised to the floor.
 TEST(TrpoTest, LogStdMinHoldsStdAtOrAbove0p7Over30Iterations) {
   const auto run = [](double log_std_min) {
-    PointEnv env;
     TrpoConfig cfg;
     cfg.gamma = 0.99;
     cfg.log_std_min = log_std_min;
-    Trpo trpo(env.spec(), cfg, 7);
-    OnPolicyCollector collector(env, 7);
-    double std_mean = 0.0;
-    for (int it = 0; it < 30; ++it) std_mean = trpo.Update(Collect(trpo, collector)).std_mean;
-    return std::make_pair(std_mean, trpo.policy()->log_std.min().item<double>());
+    return testing_util::RunPointStd<Trpo>(cfg, 30);
   };
-  const auto [free_std, free_min] = run(-20.0);
-  const auto [floored_std, floored_min] = run(std::log(0.7));
-  std::printf("  mean std after 30 iterations: %.3f free, %.3f with the 0.7 floor\n", free_std, floored_std);
-  EXPECT_LT(free_std, 0.7);
-  EXPECT_GE(floored_std, 0.7 - 1e-6);
-  EXPECT_GE(floored_min, std::log(0.7) - 1e-6);
-  EXPECT_LT(free_min, std::log(0.7));
+  const auto free = run(-20.0), floored = run(std::log(0.7));
+  std::printf("  mean std after 30 iterations: %.3f free, %.3f with the 0.7 floor\n", free.std_mean, floored.std_mean);
+  EXPECT_LT(free.std_mean, 0.7);  // measured 0.60
+  EXPECT_GE(floored.std_mean, 0.7 - 1e-6);
+  EXPECT_GE(floored.log_std_min_entry, std::log(0.7) - 1e-6);
+  EXPECT_LT(free.log_std_min_entry, std::log(0.7));
 }
 
 // The metrics of `iterations` updates on the point task, seed 11, with `threads` update threads.

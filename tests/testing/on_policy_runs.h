@@ -31,4 +31,20 @@ std::vector<double> RunPointIterations(int iterations, int threads, Fields field
   return out;
 }
 
+// The mean policy std after `iterations` updates on the point task (seed 7) and the smallest log-std entry.
+struct StdAfterUpdates {
+  double std_mean = 0.0;
+  double log_std_min_entry = 0.0;
+};
+template <class Algo, class Config>
+StdAfterUpdates RunPointStd(const Config& cfg, int iterations) {
+  PointEnv env;
+  Algo algo(env.spec(), cfg, 7);
+  rl::OnPolicyCollector collector(env, 7);
+  StdAfterUpdates out;
+  for (int it = 0; it < iterations; ++it) out.std_mean = algo.Update(Collect(algo, collector)).std_mean;
+  out.log_std_min_entry = algo.policy()->log_std.min().template item<double>();
+  return out;
+}
+
 }  // namespace vild::testing_util
