@@ -10,6 +10,7 @@ endif()
 option(VILD_BUILD_TESTS "Build the GoogleTest suite" ${VILD_STANDALONE})
 option(VILD_BUILD_CLI "Build the vild command-line tool" ${VILD_STANDALONE})
 option(VILD_WARNINGS_AS_ERRORS "Treat warnings in vild's own targets as errors" OFF)
+option(VILD_TCMALLOC "Link the vild CLI against tcmalloc when found (faster LibTorch updates: docs/benchmarks.md)" ON)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

@@ -39,3 +39,11 @@ set_tests_properties(cli.ScoreIsMeanOfLast100AndStandardErrorOverRuns PROPERTIES
 add_test(NAME cli.TrainInitPolicyStepZeroReturnAboveMinus400
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/train_init_policy_test.sh $<TARGET_FILE:vild> ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli.TrainInitPolicyStepZeroReturnAboveMinus400 PROPERTIES LABELS cli)
+if(VILD_TCMALLOC AND VILD_TCMALLOC_LIBRARY)
+  set(VILD_EXPECTED_MALLOC tcmalloc)
+else()
+  set(VILD_EXPECTED_MALLOC glibc)
+endif()
+add_test(NAME cli.VersionNamesLibTorch1p13BlasAndMalloc
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/version_test.sh $<TARGET_FILE:vild> ${VILD_EXPECTED_MALLOC})
+set_tests_properties(cli.VersionNamesLibTorch1p13BlasAndMalloc PROPERTIES LABELS cli)

@@ -4,3 +4,14 @@ target_compile_definitions(vild PRIVATE VILD_CONFIG_DIR="${PROJECT_SOURCE_DIR}/c
                                         VILD_EXPERTS_DIR="${PROJECT_SOURCE_DIR}/experts")
 target_precompile_headers(vild REUSE_FROM vild_learn)
 vild_set_warnings(vild)
+
+# LibTorch allocates and frees thousands of small tensors per update; tcmalloc serves them ~10 % faster than
+# glibc's malloc here (docs/benchmarks.md, "the allocator"). The same numbers either way: only the speed changes.
+if(VILD_TCMALLOC)
+  find_library(VILD_TCMALLOC_LIBRARY NAMES tcmalloc_minimal tcmalloc)
+  if(VILD_TCMALLOC_LIBRARY)
+    target_link_libraries(vild PRIVATE ${VILD_TCMALLOC_LIBRARY})
+  else()
+    message(WARNING "VILD_TCMALLOC: libtcmalloc_minimal not found (scripts/setup.sh installs it); using glibc malloc")
+  endif()
+endif()

@@ -54,9 +54,9 @@ void WarmStart(rl::Agent& agent, const config::RlRunConfig& cfg, bool resume) {
   std::printf("policy warm-started from %s\n", cfg.init_policy.c_str());
 }
 
-std::string BlasLabel() {
+std::string RuntimeLabel() {
   const std::string core = BlasCore();
-  return core.empty() ? "not OpenBLAS" : "OpenBLAS " + core;
+  return "BLAS " + (core.empty() ? std::string("not OpenBLAS") : "OpenBLAS " + core) + ", malloc " + Allocator();
 }
 
 std::string FormatDuration(double s) {

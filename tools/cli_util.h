@@ -25,8 +25,8 @@ void FillReplaysWithRandomTransitions(Env& env, uint64_t seed, int steps, const 
 std::string InitPolicyArg(const std::string& init_policy, const std::string& resume);
 // Loads cfg.init_policy into the agent's policy and says so; nothing on resume (the checkpoint has the policy).
 void WarmStart(rl::Agent& agent, const config::RlRunConfig& cfg, bool resume);
-// The BLAS kernels in use, for benchmark headers: "OpenBLAS SkylakeX", "OpenBLAS Haswell", "not OpenBLAS".
-std::string BlasLabel();
+// The BLAS kernels and malloc in use, for benchmark headers: "BLAS OpenBLAS SkylakeX, malloc tcmalloc".
+std::string RuntimeLabel();
 
 // Mean of the last (up to) `last` evaluation returns (100: the paper's score); `count` gets how many were used.
 double MeanOfLast(const std::vector<std::pair<int64_t, double>>& evals, size_t last, size_t* count);

@@ -270,8 +270,8 @@ void BenchSac(const BenchRlArgs& args) {
 
 void RunBenchRl(const BenchRlArgs& args) {
   torch::set_num_threads(args.threads);
-  std::printf("vild bench rl: medians over %d iterations / %d SAC updates, %d LibTorch thread(s), BLAS %s\n",
-              args.iterations, args.sac_updates, args.threads, BlasLabel().c_str());
+  std::printf("vild bench rl: medians over %d iterations / %d SAC updates, %d LibTorch thread(s), %s\n",
+              args.iterations, args.sac_updates, args.threads, RuntimeLabel().c_str());
   BenchOnPolicy<rl::Trpo>("trpo", rl::TrpoConfig{}, args);
   rl::TrpoConfig double_backprop;  // the other Fisher-vector product, for comparison (bench/trpo_update.py's)
   double_backprop.fisher = "double-backprop";

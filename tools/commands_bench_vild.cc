@@ -259,8 +259,8 @@ void BenchVildSacStep(const BenchVildArgs& args) {
 
 void RunBenchVild(const BenchVildArgs& args) {
   torch::set_num_threads(args.threads);
-  std::printf("vild bench vild: %d LibTorch thread(s), medians of %d rounds, BLAS %s\n", args.threads, args.rounds,
-              BlasLabel().c_str());
+  std::printf("vild bench vild: %d LibTorch thread(s), medians of %d rounds, %s\n", args.threads, args.rounds,
+              RuntimeLabel().c_str());
   {
     // HalfCheetah-v2 + TRPO: 17-d states, 6-d actions, K = 10 x 1000 demos, 1000-row agent batch, 5 calls.
     const data::Dataset demos = SyntheticDemos(17, 6, 10, 1000, args.seed);

@@ -3,7 +3,9 @@
 #include <iostream>
 
 #include <CLI/CLI.hpp>
+#include <torch/version.h>
 
+#include "cli_util.h"
 #include "commands.h"
 #include "vild/core/runtime.h"
 
@@ -11,7 +13,10 @@ int main(int argc, char** argv) {
   vild::ConfigureRuntime();
   CLI::App app{"vild: imitation learning from demonstrations of diverse quality (VILD, ICML 2020)"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", "vild 0.1.0");
+  // The libraries that set the speed, for bug reports and benchmark notes.
+  app.set_version_flag("--version", [] {
+    return "vild 0.1.0 (LibTorch " TORCH_VERSION ", " + vild::cli::RuntimeLabel() + ")";
+  });
   vild::cli::AddEnvsCommand(app);
   vild::cli::AddDemoCommand(app);
   vild::cli::AddBenchCommand(app);

@@ -6,6 +6,7 @@
 namespace vild {
 
 void ConfigureRuntime() {
+  // glibc only (tcmalloc ignores mallopt).
   mallopt(M_TRIM_THRESHOLD, 256 << 20);
   mallopt(M_MMAP_THRESHOLD, 64 << 20);
   // Looked up at run time: the BLAS behind LibTorch is whatever libblas.so.3 points at (OpenBLAS after setup.sh).
@@ -19,5 +20,7 @@ std::string BlasCore() {
   const char* core = name != nullptr ? name() : nullptr;
   return core != nullptr ? core : "";
 }
+
+std::string Allocator() { return dlsym(RTLD_DEFAULT, "tc_malloc") != nullptr ? "tcmalloc" : "glibc"; }
 
 }  // namespace vild
