@@ -5,8 +5,8 @@ target_compile_definitions(vild PRIVATE VILD_CONFIG_DIR="${PROJECT_SOURCE_DIR}/c
 target_precompile_headers(vild REUSE_FROM vild_learn)
 vild_set_warnings(vild)
 
-# LibTorch allocates and frees thousands of small tensors per update; tcmalloc serves them ~10 % faster than
-# glibc's malloc here (docs/benchmarks.md, "the allocator"). The same numbers either way: only the speed changes.
+# LibTorch allocates and frees thousands of small tensors per update; tcmalloc serves them 4-11 % faster than
+# glibc's malloc here (docs/benchmarks.md, "the allocator"); the numbers are the same either way.
 if(VILD_TCMALLOC)
   find_library(VILD_TCMALLOC_LIBRARY NAMES tcmalloc_minimal tcmalloc)
   if(VILD_TCMALLOC_LIBRARY)

@@ -15,7 +15,7 @@ void ConfigureRuntime();
 // AVX-512 machines its AVX-512 kernels run the updates' GEMMs 1.75x faster than the AVX2 (Haswell) ones.
 std::string BlasCore();
 
-// The malloc in use: "tcmalloc" when the CLI was linked against it (VILD_TCMALLOC; ~10 % faster updates from
+// The malloc in use: "tcmalloc" when the CLI was linked against it (VILD_TCMALLOC; 4-11 % faster updates from
 // LibTorch's many small allocations, docs/benchmarks.md), else "glibc".
 std::string Allocator();
 
