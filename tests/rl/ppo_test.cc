@@ -81,20 +81,13 @@ TEST(PpoTest, SaveLoadRoundTripGivesIdenticalActionsAndNextUpdate) {
   EXPECT_EQ(ma.epochs, mb.epochs);
 }
 
-// As TrpoTest.LogStdMinHoldsStdAtOrAbove0p7Over30Iterations: the point task drives PPO's std down; with
-// log_std_min = log 0.7 every entry stays at or above 0.7, and the parameter itself is raised to the floor.
+// As TrpoTest.LogStdMinHoldsStdAtOrAbove0p7Over30Iterations (measured without a floor: 0.647).
 TEST(PpoTest, LogStdMinHoldsStdAtOrAbove0p7Over30Iterations) {
-  const auto run = [](double log_std_min) {
+  testing_util::ExpectLogStdMinHoldsStdAtOrAbove0p7<Ppo>([](double log_std_min) {
     PpoConfig cfg;
     cfg.log_std_min = log_std_min;
-    return testing_util::RunPointStd<Ppo>(cfg, 30);
-  };
-  const auto free = run(-20.0), floored = run(std::log(0.7));
-  std::printf("  mean std after 30 iterations: %.3f free, %.3f with the 0.7 floor\n", free.std_mean, floored.std_mean);
-  EXPECT_LT(free.std_mean, 0.7);  // measured 0.647
-  EXPECT_GE(floored.std_mean, 0.7 - 1e-6);
-  EXPECT_GE(floored.log_std_min_entry, std::log(0.7) - 1e-6);
-  EXPECT_LT(free.log_std_min_entry, std::log(0.7));
+    return cfg;
+  });
 }
 
 TEST(PpoConfigTest, ValidateNamesFieldAndValue) {

@@ -121,18 +121,12 @@ TEST(TrpoTest, LearnsPointTaskFromMinus40ToBetterThanMinus6In30Iterations) {
 // The point task drives the std down (measured without a floor: 0.60 after 30 iterations); with log_std_min =
 // log 0.7 every entry stays at or above 0.7, and the parameter itself is raised to the floor.
 TEST(TrpoTest, LogStdMinHoldsStdAtOrAbove0p7Over30Iterations) {
-  const auto run = [](double log_std_min) {
+  testing_util::ExpectLogStdMinHoldsStdAtOrAbove0p7<Trpo>([](double log_std_min) {
     TrpoConfig cfg;
     cfg.gamma = 0.99;
     cfg.log_std_min = log_std_min;
-    return testing_util::RunPointStd<Trpo>(cfg, 30);
-  };
-  const auto free = run(-20.0), floored = run(std::log(0.7));
-  std::printf("  mean std after 30 iterations: %.3f free, %.3f with the 0.7 floor\n", free.std_mean, floored.std_mean);
-  EXPECT_LT(free.std_mean, 0.7);  // measured 0.60
-  EXPECT_GE(floored.std_mean, 0.7 - 1e-6);
-  EXPECT_GE(floored.log_std_min_entry, std::log(0.7) - 1e-6);
-  EXPECT_LT(free.log_std_min_entry, std::log(0.7));
+    return cfg;
+  });
 }
 
 // The metrics of `iterations` updates on the point task, seed 11, with `threads` update threads.

@@ -2,7 +2,11 @@
 // Shared drivers for the on-policy algorithm tests (TRPO, PPO): collect a batch with the algorithm's own
 // policy, batch size and generator; run a few updates on the point task and flatten chosen metrics.
 
+#include <cmath>
+#include <cstdio>
 #include <vector>
+
+#include <gtest/gtest.h>
 
 #include "point_env.h"
 #include "vild/rl/on_policy.h"
@@ -45,6 +49,19 @@ StdAfterUpdates RunPointStd(const Config& cfg, int iterations) {
   for (int it = 0; it < iterations; ++it) out.std_mean = algo.Update(Collect(algo, collector)).std_mean;
   out.log_std_min_entry = algo.policy()->log_std.min().template item<double>();
   return out;
+}
+
+// 30 point-task iterations without a floor drive the std below 0.7; with log_std_min = log 0.7 every entry
+// stays at or above 0.7 and the parameter itself is raised to the floor. `config(log_std_min)` builds the config.
+template <class Algo, class MakeConfig>
+void ExpectLogStdMinHoldsStdAtOrAbove0p7(MakeConfig config) {
+  const StdAfterUpdates free = RunPointStd<Algo>(config(-20.0), 30);
+  const StdAfterUpdates floored = RunPointStd<Algo>(config(std::log(0.7)), 30);
+  std::printf("  mean std after 30 iterations: %.3f free, %.3f with the 0.7 floor\n", free.std_mean, floored.std_mean);
+  EXPECT_LT(free.std_mean, 0.7);
+  EXPECT_GE(floored.std_mean, 0.7 - 1e-6);
+  EXPECT_GE(floored.log_std_min_entry, std::log(0.7) - 1e-6);
+  EXPECT_LT(free.log_std_min_entry, std::log(0.7));
 }
 
 }  // namespace vild::testing_util
