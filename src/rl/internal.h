@@ -9,6 +9,7 @@
 #include <torch/torch.h>
 
 #include "vild/core/rng.h"
+#include "vild/nn/policies.h"
 
 namespace vild::rl::internal {
 
@@ -20,6 +21,13 @@ void Require(const char* prefix, bool ok, const char* field, const T& value, con
     msg << prefix << "." << field << " must be " << expectation << ", got " << value;
     throw std::invalid_argument(msg.str());
   }
+}
+
+// The Gaussian policies' log-std settings (TRPO, PPO): the floor inside the clamp range, the start above the floor.
+inline void RequireLogStd(const char* prefix, double log_std_min, double log_std_init) {
+  Require(prefix, log_std_min >= nn::kLogStdMin && log_std_min < nn::kLogStdMax, "log_std_min", log_std_min,
+          "in [-20, 2)");
+  Require(prefix, log_std_init >= log_std_min, "log_std_init", log_std_init, ">= log_std_min");
 }
 
 inline std::vector<float> ToFloatVector(const torch::Tensor& t) {

@@ -22,9 +22,7 @@ void PpoConfig::Validate() const {
   Require("ppo", value_lr > 0, "value_lr", value_lr, "> 0");
   Require("ppo", !hidden.empty(), "hidden", hidden.size(), "a non-empty list of layer widths");
   Require("ppo", update_threads == 1 || update_threads == 2, "update_threads", update_threads, "1 or 2");
-  Require("ppo", log_std_min >= nn::kLogStdMin && log_std_min < nn::kLogStdMax, "log_std_min", log_std_min,
-          "in [-20, 2)");
-  Require("ppo", log_std_init >= log_std_min, "log_std_init", log_std_init, ">= log_std_min");
+  internal::RequireLogStd("ppo", log_std_min, log_std_init);
   nn::ParseActivation(activation);
 }
 

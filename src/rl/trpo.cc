@@ -25,9 +25,7 @@ void TrpoConfig::Validate() const {
   Require("trpo", value_lr > 0, "value_lr", value_lr, "> 0");
   Require("trpo", value_epochs >= 0, "value_epochs", value_epochs, ">= 0");
   Require("trpo", value_batch >= 1, "value_batch", value_batch, ">= 1");
-  Require("trpo", log_std_min >= nn::kLogStdMin && log_std_min < nn::kLogStdMax, "log_std_min", log_std_min,
-          "in [-20, 2)");
-  Require("trpo", log_std_init >= log_std_min, "log_std_init", log_std_init, ">= log_std_min");
+  internal::RequireLogStd("trpo", log_std_min, log_std_init);
   Require("trpo", !hidden.empty(), "hidden", hidden.size(), "a non-empty list of layer widths");
   nn::ParseActivation(activation);
   Require("trpo", update_threads == 1 || update_threads == 2, "update_threads", update_threads, "1 or 2");
