@@ -118,8 +118,7 @@ TEST(TrpoTest, LearnsPointTaskFromMinus40ToBetterThanMinus6In30Iterations) {
   EXPECT_GT(after, -6.0);
 }
 
-// The point task drives the std down (measured without a floor: 0.60 after 30 iterations); with log_std_min =
-// log 0.7 every entry stays at or above 0.7, and the parameter itself is raised to the floor.
+// testing_util::ExpectLogStdMinHoldsStdAtOrAbove0p7 on TRPO (measured without a floor: 0.60 after 30 iterations).
 TEST(TrpoTest, LogStdMinHoldsStdAtOrAbove0p7Over30Iterations) {
   testing_util::ExpectLogStdMinHoldsStdAtOrAbove0p7<Trpo>([](double log_std_min) {
     TrpoConfig cfg;
