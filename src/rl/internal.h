@@ -15,7 +15,7 @@ namespace vild::rl::internal {
 
 // Throws std::invalid_argument("<prefix>.<field> must be <expectation>, got <value>") unless `ok`.
 template <typename T>
-void Require(const char* prefix, bool ok, const char* field, const T& value, const char* expectation) {
+void Require(const char* prefix, bool ok, const char* field, const T& value, const std::string& expectation) {
   if (!ok) {
     std::ostringstream msg;
     msg << prefix << "." << field << " must be " << expectation << ", got " << value;
@@ -25,8 +25,10 @@ void Require(const char* prefix, bool ok, const char* field, const T& value, con
 
 // The Gaussian policies' log-std settings (TRPO, PPO): the floor inside the clamp range, the start above the floor.
 inline void RequireLogStd(const char* prefix, double log_std_min, double log_std_init) {
+  std::ostringstream range;  // the clamp range itself, so the message cannot drift from the constants
+  range << "in [" << nn::kLogStdMin << ", " << nn::kLogStdMax << ")";
   Require(prefix, log_std_min >= nn::kLogStdMin && log_std_min < nn::kLogStdMax, "log_std_min", log_std_min,
-          "in [-20, 2)");
+          range.str());
   Require(prefix, log_std_init >= log_std_min, "log_std_init", log_std_init, ">= log_std_min");
 }
 
