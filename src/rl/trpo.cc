@@ -1,5 +1,6 @@
 #include "vild/rl/trpo.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -29,8 +30,8 @@ void TrpoConfig::Validate() const {
   Require("trpo", !hidden.empty(), "hidden", hidden.size(), "a non-empty list of layer widths");
   nn::ParseActivation(activation);
   Require("trpo", update_threads == 1 || update_threads == 2, "update_threads", update_threads, "1 or 2");
-  Require("trpo", fisher == "analytic" || fisher == "double-backprop", "fisher", fisher,
-          "'analytic' or 'double-backprop'");
+  Require("trpo", fisher == "analytic" || fisher == "reference" || fisher == "double-backprop", "fisher", fisher,
+          "'analytic', 'reference' or 'double-backprop'");
 }
 
 torch::Tensor ConjugateGradient(const std::function<torch::Tensor(const torch::Tensor&)>& Av, const torch::Tensor& b,
@@ -109,6 +110,29 @@ std::function<torch::Tensor(const torch::Tensor&)> Trpo::FisherOperator(const to
   const torch::Tensor mean = dist.mean;                                          // (N, act_dim), with graph
   const torch::Tensor inv_var = torch::exp(-2.0 * dist.log_std).detach();        // (N, act_dim)
   const torch::Tensor slope = (1 - mean.detach().pow(2)) * inv_var / double(obs.size(0));  // tanh' / (sigma^2 N)
+  // "reference": the reference code adds 2 v to flat entries [std_index, std_index + M.shape[0]) with M of length
+  // N x act_dim and the log-std first, so the first N x act_dim entries (log-std, then the mean net's weights and
+  // biases in layer order, each weight row-major) get +2 v, not only the log-std's act_dim.
+  torch::Tensor extra;  // (P) 2 on the mean-net entries inside that span, else 0; undefined for "analytic"
+  if (config_.fisher == "reference") {
+    const int64_t span = obs.size(0) * mean.size(1);
+    std::vector<int64_t> ref_offset(net_params.size());  // where each net parameter sits in the reference's vector
+    int64_t ref = mean.size(1);
+    for (size_t j = 0; j < net_params.size(); ++j) {
+      ref_offset[j] = ref;
+      ref += net_params[j].numel();
+    }
+    extra = torch::zeros({ref});
+    int64_t offset = 0;
+    for (size_t i = 0; i < params.size(); ++i) {
+      if (net_index[i] >= 0) {
+        const int64_t covered = std::clamp<int64_t>(span - ref_offset[static_cast<size_t>(net_index[i])], 0,
+                                                    params[i].numel());
+        extra.slice(0, offset, offset + covered).fill_(2.0);
+      }
+      offset += params[i].numel();
+    }
+  }
   return [=](const torch::Tensor& v) mutable {  // mutable: net is a non-const handle
     std::vector<torch::Tensor> dtheta(net_params.size());
     std::vector<torch::Tensor> pieces(params.size());
@@ -124,7 +148,8 @@ std::function<torch::Tensor(const torch::Tensor&)> Trpo::FisherOperator(const to
     for (size_t i = 0; i < params.size(); ++i) {
       fv[i] = net_index[i] >= 0 ? jt_w[static_cast<size_t>(net_index[i])] : 2.0 * pieces[i];
     }
-    return nn::FlatGrad(fv).detach() + damping * v;
+    const torch::Tensor fvp = nn::FlatGrad(fv).detach() + damping * v;  // (P)
+    return extra.defined() ? fvp + extra * v : fvp;
   };
 }
 

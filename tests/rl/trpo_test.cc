@@ -60,13 +60,17 @@ TEST_P(FisherTest, FisherVectorProductMatchesExplicitFisherOnTinyNetTo1e5) {
   }
   // log_std is the policy's first parameter.
   for (int64_t d = 0; d < 2; ++d) fisher[d][d] += 2.0;
+  // "reference": 2 more on the next N x act_dim - act_dim = 8 entries (W0's 6, b0's first 2) of the P = 19.
+  if (GetParam() == "reference") {
+    for (int64_t e = 2; e < 10; ++e) fisher[e][e] += 2.0;
+  }
   const torch::Tensor v = torch::randn({p_count}, trpo.generator());
   const torch::Tensor expected = fisher.matmul(v) + cfg.damping * v;
   const torch::Tensor got = trpo.FisherVectorProduct(obs, v);
   EXPECT_LT((got - expected).abs().max().item<double>(), 1e-5 * std::max(1.0, expected.abs().max().item<double>()));
 }
 
-INSTANTIATE_TEST_SUITE_P(Methods, FisherTest, testing::Values("analytic", "double-backprop"));
+INSTANTIATE_TEST_SUITE_P(Methods, FisherTest, testing::Values("analytic", "reference", "double-backprop"));
 
 // On the paper's 2 x 100 tanh policy the forward-mode analytic product equals the Hessian of the mean KL.
 TEST(TrpoTest, AnalyticFisherEqualsDoubleBackpropOnPaperNetTo1e5) {

@@ -36,8 +36,9 @@ struct TrpoConfig {
   double log_std_init = 0.0;
   double log_std_min = -20.0;        // floor of the policy's log-std (the reference's clamp); higher keeps noise
   bool timeout_as_terminal = false;  // true: time-limit ends do not bootstrap (the reference code)
-  // Fisher-vector products: "analytic" (the reference code's Gaussian Fisher, J^T diag(1/sigma^2) J / N on the
-  // mean's parameters and 2 on each log-std, J v by forward mode) or "double-backprop" (Hessian of the mean KL).
+  // Fisher-vector products: "analytic" (the Gaussian Fisher, J^T diag(1/sigma^2) J / N on the mean's parameters and
+  // 2 on each log-std, J v by forward mode), "reference" (the same plus the reference code's extra 2 v on the flat
+  // entries up to N x act_dim: the log-std and the first mean-net weights) or "double-backprop" (Hessian of the KL).
   std::string fisher = "analytic";
   int update_threads = 2;            // 2: the value net's epochs run beside the policy step (the same numbers)
   void Validate() const;             // throws std::invalid_argument naming the field and value
