@@ -16,6 +16,8 @@ default:
   hidden: [100, 100]
   activation: tanh
   log_std_min: -20        # floor of the policy's log-std (the reference's clamp)
+  fisher: reference       # the reference code's Fisher-vector product: the exact Gaussian Fisher ("analytic") plus 2v
+                          # on the first N x act_dim parameters (its slice std_index + M.shape[0]); docs/benchmarks.md
   steps: 5000000
   eval_every: 5000        # the paper logs max_step / 1000
   eval_episodes: 10

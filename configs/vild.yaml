@@ -13,9 +13,11 @@ default:
     q_steps_late: 1
     bc_steps: 1000
 # HalfCheetah: on the shipped datasets/HalfCheetah-v2_gaussian.h5, `--set vild.importance_sampling=unit` (weights 1,
-# the reference's per_alpha 3; not the paper's setting) scores 4511 +- 37 over 5 seeds, the default 3493 +- 257
+# the reference's per_alpha 3; not the paper's setting) scores 4511 +- 37 over 5 seeds, the then default 3493 +- 257
 # (docs/benchmarks.md, HalfCheetah (8)); with the truncated weights kept, `--set log_std_min=-1.386294` (std >= 0.25)
-# scores 4030 +- 324 (HalfCheetah (9)).
+# scores 4030 +- 324, both 4825 +- 72 (HalfCheetah (9)). These three were measured with the exact Fisher
+# (`fisher=analytic`); with configs/trpo.yaml's `fisher: reference` (the reference code's) the defaults score
+# 4103 +- 83 (HalfCheetah (10)).
 HalfCheetah-v2: {rl: trpo}
 Ant-v2: {rl: trpo}
 Walker2d-v2: {rl: trpo}

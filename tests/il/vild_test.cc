@@ -638,6 +638,7 @@ TEST(VildRunConfigTest, LunarLanderResolvesToPpoLogSigmoidNegativeRewardsWithout
   EXPECT_EQ(h.algo, "trpo");
   EXPECT_EQ(h.vild.gp_lambda, 10.0);
   EXPECT_EQ(h.vild.importance_sampling, "truncated");
+  EXPECT_EQ(h.agent.trpo.fisher, "reference");  // configs/trpo.yaml: the reference code's Fisher-vector product
   config::RlRunConfig o = h;
   EXPECT_THAT(testing_util::ErrorOf([&] { config::ApplyOverride(o, "vild.q_stepz=3"); }),
               testing::HasSubstr("unknown key 'vild.q_stepz'"));
