@@ -115,23 +115,12 @@ std::function<torch::Tensor(const torch::Tensor&)> Trpo::FisherOperator(const to
   // biases in layer order, each weight row-major) get +2 v, not only the log-std's act_dim.
   torch::Tensor extra;  // (P) 2 on the mean-net entries inside that span, else 0; undefined for "analytic"
   if (config_.fisher == "reference") {
-    const int64_t span = obs.size(0) * mean.size(1);
-    std::vector<int64_t> ref_offset(net_params.size());  // where each net parameter sits in the reference's vector
-    int64_t ref = mean.size(1);
-    for (size_t j = 0; j < net_params.size(); ++j) {
-      ref_offset[j] = ref;
-      ref += net_params[j].numel();
-    }
-    extra = torch::zeros({ref});
-    int64_t offset = 0;
-    for (size_t i = 0; i < params.size(); ++i) {
-      if (net_index[i] >= 0) {
-        const int64_t covered = std::clamp<int64_t>(span - ref_offset[static_cast<size_t>(net_index[i])], 0,
-                                                    params[i].numel());
-        extra.slice(0, offset, offset + covered).fill_(2.0);
-      }
-      offset += params[i].numel();
-    }
+    TORCH_CHECK(net_index[0] < 0, "trpo: the log-std must be the policy's first parameter, as in the reference");
+    int64_t p_count = 0;
+    for (const auto& p : params) p_count += p.numel();
+    const int64_t act_dim = mean.size(1);
+    extra = torch::zeros({p_count});
+    extra.slice(0, act_dim, std::min(obs.size(0) * act_dim, p_count)).fill_(2.0);  // our order is the reference's
   }
   return [=](const torch::Tensor& v) mutable {  // mutable: net is a non-const handle
     std::vector<torch::Tensor> dtheta(net_params.size());
