@@ -130,7 +130,8 @@ std::vector<Field> AlgoFields(RlRunConfig& c) {
     rl::PpoConfig& p = c.agent.ppo;
     return {Bind("gamma", p.gamma), Bind("gae_lambda", p.gae_lambda), BindInt("min_batch_steps", p.min_batch_steps),
             Bind("clip", p.clip), BindInt("max_epochs", p.max_epochs), Bind("target_kl", p.target_kl),
-            Bind("entropy_coef", p.entropy_coef), Bind("policy_lr", p.policy_lr), Bind("value_lr", p.value_lr),
+            Bind("kl_stop", p.kl_stop), Bind("entropy_coef", p.entropy_coef), Bind("policy_lr", p.policy_lr),
+            Bind("value_lr", p.value_lr),
             Bind("hidden", p.hidden), Bind("activation", p.activation), Bind("log_std_init", p.log_std_init),
             Bind("log_std_min", p.log_std_min), Bind("timeout_as_terminal", p.timeout_as_terminal),
             BindInt("update_threads", p.update_threads)};

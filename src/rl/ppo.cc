@@ -18,6 +18,8 @@ void PpoConfig::Validate() const {
   Require("ppo", clip > 0, "clip", clip, "> 0");
   Require("ppo", max_epochs >= 1, "max_epochs", max_epochs, ">= 1");
   Require("ppo", target_kl > 0, "target_kl", target_kl, "> 0");
+  Require("ppo", kl_stop == "before_step" || kl_stop == "after_step", "kl_stop", kl_stop,
+          "'before_step' or 'after_step'");
   Require("ppo", policy_lr > 0, "policy_lr", policy_lr, "> 0");
   Require("ppo", value_lr > 0, "value_lr", value_lr, "> 0");
   Require("ppo", !hidden.empty(), "hidden", hidden.size(), "a non-empty list of layer widths");
@@ -59,16 +61,19 @@ PpoMetrics Ppo::Update(const OnPolicyBatch& batch) {
 
   // --- Full-batch epochs: one policy step and one value step each, KL early stop ---
   // Each epoch's forward pass also gives the KL of the previous epoch's step (the parameters have not moved
-  // since), so the stop test costs no extra pass; the metrics are read once, from the last epoch kept.
+  // since), so the stop test costs no extra pass; the metrics are read once, from the last epoch run.
+  const bool step_then_stop = config_.kl_stop == "after_step";
   torch::Tensor policy_loss, value_loss, entropy, ratio;  // of the last epoch run: (), (), (), (T)
-  bool stopped = false;
+  bool kl_current = false;  // m.approx_kl is already the KL of the parameters kept
   for (int epoch = 0; epoch < config_.max_epochs; ++epoch) {
     const nn::DiagGaussian dist = policy_->forward(obs);
     const torch::Tensor log_prob = dist.LogProb(act);  // (T)
+    bool over_limit = false;
     if (epoch > 0) {
       m.approx_kl = (old_log_prob - log_prob.detach()).mean().item<double>();
-      if (m.approx_kl > 1.5 * config_.target_kl) {  // the previous epoch's step is kept
-        stopped = true;
+      over_limit = m.approx_kl > 1.5 * config_.target_kl;
+      if (over_limit && !step_then_stop) {  // the previous epoch's step is kept
+        kl_current = true;
         break;
       }
     }
@@ -92,8 +97,9 @@ PpoMetrics Ppo::Update(const OnPolicyBatch& batch) {
           value_opt_->step();
         });
     m.epochs = epoch + 1;
+    if (over_limit) break;  // after_step: this epoch's step is kept as well
   }
-  if (!stopped) {  // ran every epoch: the KL of the last step still needs a pass
+  if (!kl_current) {  // the last step taken still needs a pass for its KL
     torch::NoGradGuard no_grad;
     m.approx_kl = (old_log_prob - policy_->forward(obs).LogProb(act)).mean().item<double>();
   }

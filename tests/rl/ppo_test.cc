@@ -2,6 +2,8 @@
 
 #include <cmath>
 #include <sstream>
+#include <stdexcept>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -37,6 +39,35 @@ TEST(PpoTest, EarlyStopsOnceKlExceeds1p5TimesTarget) {
   const PpoMetrics m = ppo.Update(Collect(ppo, collector));
   EXPECT_LT(m.epochs, cfg.max_epochs);
   EXPECT_GT(m.approx_kl, 1.5 * cfg.target_kl);  // the step that crossed the limit is kept
+}
+
+// The reference code tests the pre-step KL after stepping, so its stop keeps exactly one step more.
+TEST(PpoTest, KlStopAfterStepTakesExactlyOneMoreStep) {
+  PointEnv env;
+  PpoMetrics m[2];
+  for (int i = 0; i < 2; ++i) {
+    PpoConfig cfg;
+    cfg.policy_lr = 1e-2;  // the KL limit binds
+    cfg.kl_stop = i == 0 ? "before_step" : "after_step";
+    Ppo ppo(env.spec(), cfg, 3);
+    OnPolicyCollector collector(env, 3);
+    m[i] = ppo.Update(Collect(ppo, collector));
+  }
+  ASSERT_LT(m[0].epochs, PpoConfig{}.max_epochs - 1);
+  EXPECT_EQ(m[1].epochs, m[0].epochs + 1);
+  EXPECT_NE(m[1].approx_kl, m[0].approx_kl);  // the extra step moved the policy kept
+}
+
+TEST(PpoTest, UnknownKlStopIsRejectedByName) {
+  PpoConfig cfg;
+  cfg.kl_stop = "sometimes";
+  try {
+    cfg.Validate();
+    FAIL() << "kl_stop 'sometimes' was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("kl_stop"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("sometimes"), std::string::npos) << e.what();
+  }
 }
 
 // The metrics of `iterations` updates on the point task, seed 11, with `threads` update threads.

@@ -23,6 +23,9 @@ struct PpoConfig {
   double clip = 0.2;               // ratio clip epsilon
   int max_epochs = 80;             // full-batch epochs per iteration
   double target_kl = 0.01;         // early stop when mean(log pi_old - log pi) > 1.5 x target_kl
+  // "before_step": an epoch whose KL is over the limit takes no step (Spinning Up, SB3); "after_step": it still
+  // takes its step and then stops (the VILD reference code, which tests the pre-step KL after stepping).
+  std::string kl_stop = "before_step";
   double entropy_coef = 1e-4;      // loss -= coef x entropy
   double policy_lr = 3e-4;
   double value_lr = 3e-4;
@@ -42,7 +45,7 @@ struct PpoMetrics {
   double clip_fraction = 0.0;  // fraction of ratios outside [1 - clip, 1 + clip] in the last epoch
   double entropy = 0.0;
   double explained_variance = 0.0;
-  int epochs = 0;             // epochs run before the KL stop
+  int epochs = 0;             // policy steps taken before the KL stop
   double std_mean = 0.0;
 };
 
