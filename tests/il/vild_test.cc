@@ -27,8 +27,9 @@ namespace {
 namespace fs = std::filesystem;
 using testing_util::PointEnv;
 
-// A hand-made dataset: 1-D state and action, K demonstrators with `rows` rows each (episodes of 2 rows).
-data::Dataset TinyDemos(int64_t k_count, int64_t rows, int64_t act_dim = 1) {
+// A hand-made dataset: 1-D state and action, demonstrator k with rows_per_k[k] rows (episodes of 2 rows).
+data::Dataset TinyDemos(const std::vector<int64_t>& rows_per_k, int64_t act_dim = 1) {
+  const auto k_count = static_cast<int64_t>(rows_per_k.size());
   data::Dataset d;
   d.meta.env_id = "Tiny";
   d.meta.obs_dim = 1;
@@ -37,7 +38,7 @@ data::Dataset TinyDemos(int64_t k_count, int64_t rows, int64_t act_dim = 1) {
   int32_t episode = 0;
   for (int64_t k = 0; k < k_count; ++k) {
     d.demonstrators.push_back({"k" + std::to_string(k), "", std::nullopt, std::nullopt});
-    for (int64_t i = 0; i < rows; ++i) {
+    for (int64_t i = 0; i < rows_per_k[static_cast<size_t>(k)]; ++i) {
       d.observations.push_back(0.1f * static_cast<float>(i % 7) - 0.3f);
       for (int64_t j = 0; j < act_dim; ++j) {
         d.actions.push_back(0.2f * static_cast<float>(i % 5) - 0.4f + 0.1f * static_cast<float>(k + j));
@@ -51,6 +52,11 @@ data::Dataset TinyDemos(int64_t k_count, int64_t rows, int64_t act_dim = 1) {
     }
   }
   return d;
+}
+
+// K demonstrators with `rows` rows each.
+data::Dataset TinyDemos(int64_t k_count, int64_t rows, int64_t act_dim = 1) {
+  return TinyDemos(std::vector<int64_t>(static_cast<size_t>(k_count), rows), act_dim);
 }
 
 // q_psi with mean tanh(b_k) and log-std l_k (all weights zero), a zero reward net (logit 0), log c given.
@@ -365,6 +371,28 @@ TEST_F(ImportanceSamplingTest, RewardSharesAre55_35_9_2PercentTruncatedAndQuarte
       const double want = mode == "truncated" ? truncated[k] : mode == "unit" ? v.Proposal()[k] : 0.25;
       EXPECT_NEAR(q[k].reward_share, want, 1e-6) << mode << " k " << k;  // log c is float32
     }
+  }
+}
+
+// Without IS the demonstration term's batch is uniform over pairs, so k's share is its block's size: 1/2, 1/4, 1/8, 1/8.
+TEST(ImportanceSamplingShareTest, NoneSharesFollowUnequalBlocks50_25_12p5_12p5PercentAndTheUniformBatch) {
+  VildConfig cfg;
+  cfg.importance_sampling = "none";
+  Vild v(TinyDemos({400, 200, 100, 100}), cfg, "trpo", 1000, 5);
+  const std::vector<double> want = {0.5, 0.25, 0.125, 0.125};
+  std::vector<double> drawn(4, 0.0);
+  double total = 0.0;
+  for (int batch = 0; batch < 200; ++batch) {
+    const torch::Tensor index = v.UniformIndex();  // (B) the batch the "none" mode's reward step uses
+    for (int64_t i = 0; i < index.size(0); ++i) {
+      drawn[static_cast<size_t>(v.demos().k[index[i].item<int64_t>()].item<int64_t>())] += 1.0;
+    }
+    total += static_cast<double>(index.size(0));
+  }
+  const auto q = v.Quality();
+  for (size_t k = 0; k < 4; ++k) {
+    EXPECT_NEAR(q[k].reward_share, want[k], 1e-12) << "k " << k;
+    EXPECT_NEAR(drawn[k] / total, want[k], 0.01) << "k " << k;  // 51,200 draws: 3 standard errors < 0.7 %
   }
 }
 
