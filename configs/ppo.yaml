@@ -6,6 +6,8 @@ default:
   clip: 0.2
   max_epochs: 80
   target_kl: 0.01
+  kl_stop: after_step     # the reference code's early stop: the epoch that sees the KL over 1.5 x target_kl still
+                          # takes its step ("before_step": Spinning Up's and SB3's); docs/benchmarks.md
   entropy_coef: 0.0001
   policy_lr: 0.0003
   value_lr: 0.0003

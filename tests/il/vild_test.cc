@@ -662,6 +662,7 @@ TEST(VildRunConfigTest, LunarLanderResolvesToPpoLogSigmoidNegativeRewardsWithout
   EXPECT_EQ(c.vild.loss, "log-sigmoid");
   EXPECT_TRUE(c.vild.negative_reward);
   EXPECT_EQ(c.vild.gp_lambda, 0.0);
+  EXPECT_EQ(c.agent.ppo.kl_stop, "after_step");  // configs/ppo.yaml: the reference code's early stop
   const config::RlRunConfig h = config::LoadVildConfig(dir + "/vild.yaml", dir, "HalfCheetah-v2", "");
   EXPECT_EQ(h.algo, "trpo");
   EXPECT_EQ(h.vild.gp_lambda, 10.0);
