@@ -17,7 +17,7 @@ default:
 # (docs/benchmarks.md, HalfCheetah (8)); with the truncated weights kept, `--set log_std_min=-1.386294` (std >= 0.25)
 # scores 4030 +- 324, both 4825 +- 72 (HalfCheetah (9)). These three were measured with the exact Fisher
 # (`fisher=analytic`); with configs/trpo.yaml's `fisher: reference` (the reference code's) the defaults score
-# 4103 +- 83 (HalfCheetah (10)).
+# 4103 +- 83, and with the std floor as well 4766 +- 117 (HalfCheetah (10)).
 HalfCheetah-v2: {rl: trpo}
 Ant-v2: {rl: trpo}
 Walker2d-v2: {rl: trpo}
@@ -27,6 +27,8 @@ Pendulum-v0:
   rl: trpo
   vild:
     loss: log-sigmoid
+# LunarLander: with configs/ppo.yaml's `kl_stop: after_step` (the reference code's) the defaults score 25.0 +- 69.3 over
+# 5 seeds (docs/benchmarks.md, "The reference's early stop"); `--set log_std_min=-2.302585` (std >= 0.1) lands them all.
 LunarLanderContinuous-v2:
   rl: ppo
   vild:
