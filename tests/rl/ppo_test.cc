@@ -2,11 +2,11 @@
 
 #include <cmath>
 #include <sstream>
-#include <stdexcept>
 #include <string>
 
 #include <gtest/gtest.h>
 
+#include "../testing/errors.h"
 #include "../testing/on_policy_runs.h"
 #include "../testing/point_env.h"
 #include "../testing/policy_eval.h"
@@ -61,13 +61,9 @@ TEST(PpoTest, KlStopAfterStepTakesExactlyOneMoreStep) {
 TEST(PpoTest, UnknownKlStopIsRejectedByName) {
   PpoConfig cfg;
   cfg.kl_stop = "sometimes";
-  try {
-    cfg.Validate();
-    FAIL() << "kl_stop 'sometimes' was accepted";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("kl_stop"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("sometimes"), std::string::npos) << e.what();
-  }
+  const std::string error = testing_util::ErrorOf([&] { cfg.Validate(); });
+  EXPECT_NE(error.find("kl_stop"), std::string::npos) << error;
+  EXPECT_NE(error.find("sometimes"), std::string::npos) << error;
 }
 
 // The metrics of `iterations` updates on the point task, seed 11, with `threads` update threads.
