@@ -28,7 +28,8 @@ Pendulum-v0:
   vild:
     loss: log-sigmoid
 # LunarLander: with configs/ppo.yaml's `kl_stop: after_step` (the reference code's) the defaults score 25.0 +- 69.3 over
-# 5 seeds (docs/benchmarks.md, "The reference's early stop"); `--set log_std_min=-2.302585` (std >= 0.1) lands them all.
+# 5 seeds (docs/benchmarks.md, "The reference's early stop"); `--set log_std_min=-2.302585` (std >= 0.1, not the
+# paper's setting) lands all five: 223.1 +- 2.8.
 LunarLanderContinuous-v2:
   rl: ppo
   vild:
