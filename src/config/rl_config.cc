@@ -163,6 +163,7 @@ std::vector<Field> VildFields(RlRunConfig& c) {
                           Bind("importance_sampling", v.importance_sampling), Bind("is_proposal", v.is_proposal),
                           Bind("is_draw", v.is_draw), Bind("psi_coef", v.psi_coef), Bind("psi_l2", v.psi_l2),
                           Bind("posterior_std", v.posterior_std), Bind("split_by_episode", v.split_by_episode),
+                          Bind("demo_pairing", v.demo_pairing),
                           BindInt("update_threads", v.update_threads)};
   for (Field& x : f) x.name = "vild." + x.name;
   return f;

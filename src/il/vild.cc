@@ -76,6 +76,8 @@ void VildConfig::Validate() const {
   Require(p, posterior_std == "auto" || posterior_std == "parameter" || posterior_std == "heads", "posterior_std",
           posterior_std, "auto, parameter or heads");
   Require(p, update_threads == 1 || update_threads == 2, "update_threads", update_threads, "1 or 2");
+  Require(p, demo_pairing == "aligned" || demo_pairing == "next-state", "demo_pairing", demo_pairing,
+          "aligned or next-state");
 }
 
 DemoTensors ToTensors(const data::Dataset& dataset) {

@@ -412,6 +412,10 @@ TEST(VildConfigTest, ValidateNamesFieldAndValue) {
   c = VildConfig{};
   c.negative_reward = true;  // only meaningful for the log-sigmoid loss
   EXPECT_THAT(testing_util::ErrorOf([&] { c.Validate(); }), testing::HasSubstr("negative_reward"));
+  c = VildConfig{};
+  c.demo_pairing = "previous-state";
+  EXPECT_THAT(testing_util::ErrorOf([&] { c.Validate(); }),
+              testing::HasSubstr("vild.demo_pairing must be aligned or next-state, got previous-state"));
 }
 
 // --- End to end on the point task: a proportional expert, 4 demonstrators of clearly different noise ---

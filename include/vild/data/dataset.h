@@ -94,6 +94,11 @@ void SortByDemonstrator(Dataset& dataset);
 // its own episode return as true_mean_return when rewards are known. Requires a valid dataset.
 Dataset SplitByEpisode(const Dataset& dataset);
 
+// Each action paired with the state after it, (s_{t+1}, u_t), as the reference code's Pendulum and LunarLander
+// files are (its generators' off-by-one, vild_method.md §4.1): for reproducing results made from those files.
+// observations become next_observations (which stay); requires them and a valid dataset.
+Dataset PairWithNextState(const Dataset& dataset);
+
 // Native format (HDF5, see docs/datasets.md). Save writes `<path>.tmp` and renames it into place.
 void SaveDataset(const Dataset& dataset, const std::string& path);
 // Loads and validates; every error names the file, the dataset and the index.

@@ -47,6 +47,9 @@ struct VildConfig {
   double psi_l2 = 1e-3;          // q_psi's L2 on its mean and log-std
   std::string posterior_std = "auto";  // parameter (on-policy) | heads (SAC) | auto: from the RL algorithm
   bool split_by_episode = false;       // K = N: one demonstrator per episode (demonstrators unknown, §1.7)
+  // aligned: u_t with the state it was taken in | next-state: with s_{t+1}, as in the reference's Pendulum and
+  // LunarLander files (vild_method.md §4.1)
+  std::string demo_pairing = "aligned";
   // With SAC, the q_psi and reward steps cut their batch into two halves (nn/sharded.h); 2: the halves run on two
   // threads, 1: in turn (the same numbers). On-policy runs keep one piece.
   int update_threads = 2;
