@@ -27,11 +27,14 @@ Pendulum-v0:
   rl: trpo
   vild:
     loss: log-sigmoid
-# LunarLander: with configs/ppo.yaml's `kl_stop: after_step` (the reference code's) the defaults score 25.0 +- 69.3 over
-# 5 seeds (docs/benchmarks.md, "The reference's early stop"); `--set log_std_min=-2.302585` (std >= 0.1, not the
-# paper's setting) lands all five: 223.1 +- 2.8.
+# LunarLander: the paper learned from the reference's files, which pair each action with the state after it
+# (vild_method.md §4.1), so `demo_pairing: next-state` feeds VILD those pairs from our aligned file: 141.8 +- 35.8 over
+# seeds 1-5, 105.4 +- 34.2 over 1-7 (docs/benchmarks.md, "The reference's pairing"); with `aligned` pairs 25.0 +- 69.3
+# and 23.2 +- 51.1 ("The reference's early stop"). With aligned pairs `--set log_std_min=-2.302585` (std >= 0.1, not
+# the paper's setting) lands all five: 223.1 +- 2.8.
 LunarLanderContinuous-v2:
   rl: ppo
   vild:
     loss: log-sigmoid
     negative_reward: true
+    demo_pairing: next-state

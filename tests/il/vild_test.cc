@@ -667,11 +667,13 @@ TEST(VildRunConfigTest, LunarLanderResolvesToPpoLogSigmoidNegativeRewardsWithout
   EXPECT_TRUE(c.vild.negative_reward);
   EXPECT_EQ(c.vild.gp_lambda, 0.0);
   EXPECT_EQ(c.agent.ppo.kl_stop, "after_step");  // configs/ppo.yaml: the reference code's early stop
+  EXPECT_EQ(c.vild.demo_pairing, "next-state");  // the reference's (s_{t+1}, u_t) LunarLander pairs
   const config::RlRunConfig h = config::LoadVildConfig(dir + "/vild.yaml", dir, "HalfCheetah-v2", "");
   EXPECT_EQ(h.algo, "trpo");
   EXPECT_EQ(h.vild.gp_lambda, 10.0);
   EXPECT_EQ(h.vild.importance_sampling, "truncated");
   EXPECT_EQ(h.agent.trpo.fisher, "reference");  // configs/trpo.yaml: the reference code's Fisher-vector product
+  EXPECT_EQ(h.vild.demo_pairing, "aligned");
   config::RlRunConfig o = h;
   EXPECT_THAT(testing_util::ErrorOf([&] { config::ApplyOverride(o, "vild.q_stepz=3"); }),
               testing::HasSubstr("unknown key 'vild.q_stepz'"));
