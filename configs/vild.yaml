@@ -23,6 +23,8 @@ Ant-v2: {rl: trpo}
 Walker2d-v2: {rl: trpo}
 Hopper-v2: {rl: trpo}
 Humanoid-v2: {rl: sac}
+# Pendulum: aligned pairs (the default); the reference's shifted pairs, `--set vild.demo_pairing=next-state`, score
+# -347.2 +- 71.6 over seeds 1-5 against -457.0 +- 228.3, but with a lower median (-306 against -231): docs/benchmarks.md.
 Pendulum-v0:
   rl: trpo
   vild:
