@@ -76,7 +76,7 @@ void RunTrain(const TrainArgs& args) {
 
   // The demonstrations must belong to this env (dims checked against its spec).
   data::Dataset demos = data::LoadDataset(cfg.demos);
-  if (cfg.vild.demo_pairing == "next-state") demos = data::PairWithNextState(demos);
+  if (cfg.vild.demo_pairing == "next-state") demos = data::PairWithNextState(demos, cfg.demos);
   if (cfg.vild.split_by_episode) demos = data::SplitByEpisode(demos);  // K = N
   EnvOptions options;
   options.inertia = ParseInertiaMode(cfg.inertia);

@@ -304,8 +304,7 @@ Dataset SplitByEpisode(const Dataset& dataset) {
   return d;
 }
 
-Dataset PairWithNextState(const Dataset& dataset) {
-  const std::string source = dataset.meta.source.empty() ? "PairWithNextState" : dataset.meta.source;
+Dataset PairWithNextState(const Dataset& dataset, const std::string& source) {
   dataset.Validate(source);
   if (!dataset.has_next_observations()) {
     Fail(source, "next_observations: missing, and pairing each action with the next state needs them");

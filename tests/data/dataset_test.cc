@@ -231,7 +231,7 @@ TEST(DatasetSplit, OneDemonstratorPerEpisodeKeepsNamesNoiseAndOwnReturns) {
 
 TEST(DatasetPairing, NextStatePairsEachActionWithTheStateAfterIt) {
   const Dataset d = MakeDataset();  // row i: obs i + j/10, next obs i + 0.5 + j/10, action -(i + j/100)
-  const Dataset p = PairWithNextState(d);
+  const Dataset p = PairWithNextState(d, "demos.h5");
   EXPECT_NO_THROW(p.Validate("paired"));
   EXPECT_FLOAT_EQ(p.observations[7 * 3 + 1], 7.6f);  // row 7, column 1: its s_{t+1}
   EXPECT_EQ(p.observations, d.next_observations);
@@ -241,9 +241,8 @@ TEST(DatasetPairing, NextStatePairsEachActionWithTheStateAfterIt) {
 }
 
 TEST(DatasetPairing, NextStateWithoutNextObservationsNamesTheFileAndField) {
-  Dataset d = MakeDataset(2, 2, 4, 3, 2, /*next=*/false);
-  d.meta.source = "demos.h5";
-  EXPECT_THAT(ErrorOf([&] { PairWithNextState(d); }), HasSubstr("demos.h5: next_observations: missing"));
+  const Dataset d = MakeDataset(2, 2, 4, 3, 2, /*next=*/false);
+  EXPECT_THAT(ErrorOf([&] { PairWithNextState(d, "demos.h5"); }), HasSubstr("demos.h5: next_observations: missing"));
 }
 
 }  // namespace

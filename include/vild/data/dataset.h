@@ -96,8 +96,9 @@ Dataset SplitByEpisode(const Dataset& dataset);
 
 // Each action paired with the state after it, (s_{t+1}, u_t), as the reference code's Pendulum and LunarLander
 // files are (its generators' off-by-one, vild_method.md §4.1): for reproducing results made from those files.
-// observations become next_observations (which stay); requires them and a valid dataset.
-Dataset PairWithNextState(const Dataset& dataset);
+// observations become next_observations (which stay); requires them and a valid dataset, else throws DatasetError
+// naming `source` (the file).
+Dataset PairWithNextState(const Dataset& dataset, const std::string& source);
 
 // Native format (HDF5, see docs/datasets.md). Save writes `<path>.tmp` and renames it into place.
 void SaveDataset(const Dataset& dataset, const std::string& path);
