@@ -23,17 +23,18 @@ Ant-v2: {rl: trpo}
 Walker2d-v2: {rl: trpo}
 Hopper-v2: {rl: trpo}
 Humanoid-v2: {rl: sac}
-# Pendulum: aligned pairs (the default); the reference's shifted pairs, `--set vild.demo_pairing=next-state`, score
-# -347.2 +- 71.6 over seeds 1-5 against -457.0 +- 228.3, but with a lower median (-306 against -231): docs/benchmarks.md.
+# Pendulum: aligned pairs (the default); the reference's shifted pairs, `--set vild.demo_pairing=next-state`,
+# score -347.2 +- 71.6 over seeds 1-5 against -457.0 +- 228.3, but with a lower median (-306 against -231):
+# docs/benchmarks.md.
 Pendulum-v0:
   rl: trpo
   vild:
     loss: log-sigmoid
 # LunarLander: the paper learned from the reference's files, which pair each action with the state after it
-# (vild_method.md §4.1), so `demo_pairing: next-state` feeds VILD those pairs from our aligned file: 141.8 +- 35.8 over
-# seeds 1-5, 106.1 +- 23.7 over 1-11 (docs/benchmarks.md, "The reference's pairing"); with `aligned` pairs 25.0 +- 69.3
-# and 41.2 +- 36.4 ("The reference's early stop" and the pairing table). With aligned pairs `--set log_std_min=-2.302585` (std >= 0.1, not
-# the paper's setting) lands all five: 223.1 +- 2.8.
+# (vild_method.md §4.1), so `demo_pairing: next-state` feeds VILD those pairs from our aligned file: 141.8 +- 35.8
+# over seeds 1-5, 106.1 +- 23.7 over 1-11 (docs/benchmarks.md, "The reference's pairing"); with `aligned` pairs
+# 25.0 +- 69.3 and 41.2 +- 36.4 ("The reference's early stop" and the pairing table). With aligned pairs
+# `--set log_std_min=-2.302585` (std >= 0.1, not the paper's setting) lands all five: 223.1 +- 2.8.
 LunarLanderContinuous-v2:
   rl: ppo
   vild:
