@@ -72,6 +72,12 @@ nlohmann::json PolicyMeta(const std::string& algo, const EnvSpec& spec, const st
 nlohmann::json ReadPolicyMeta(torch::serialize::InputArchive& archive, const EnvSpec& spec, const std::string& path) {
   c10::IValue meta_value;
   if (!archive.try_read("meta", meta_value) || !meta_value.isString()) {
+    c10::IValue counters;  // a run's checkpoint.pt holds the whole trainer, not a policy
+    if (archive.try_read("trainer_counters", counters)) {
+      throw std::invalid_argument("policy file " + path +
+                                  " is a training checkpoint (for --resume), not a policy: use the run's policy.pt or "
+                                  "best_model.pt");
+    }
     throw std::invalid_argument("policy file " + path + " has no 'meta' entry");
   }
   const nlohmann::json meta = nlohmann::json::parse(meta_value.toStringRef());

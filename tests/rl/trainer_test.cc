@@ -272,6 +272,20 @@ TEST(TrainerTest, PolicyFileRoundTripGivesIdenticalActionsAndChecksDims) {
   fs::remove_all(dir);
 }
 
+TEST(TrainerTest, CheckpointGivenAsPolicyFileIsRefusedNamingPolicyPt) {
+  const std::string dir = TempDir("checkpoint_as_policy");
+  MakeTrainer("ppo", 1000, dir)->Run();
+  try {
+    LoadPolicyFile(dir + "/checkpoint.pt", PointEnv::MakeSpec());
+    ADD_FAILURE() << "a training checkpoint must not load as a policy";
+  } catch (const std::invalid_argument& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("checkpoint.pt is a training checkpoint"), std::string::npos) << what;
+    EXPECT_NE(what.find("policy.pt"), std::string::npos) << what;
+  }
+  fs::remove_all(dir);
+}
+
 class InitPolicyTest : public testing::TestWithParam<std::string> {};
 
 // A warm start gives a fresh agent of another seed the saved policy's greedy actions exactly, and training
