@@ -55,6 +55,11 @@ DiagGaussian GaussianPolicyImpl::forward(const torch::Tensor& obs) {
   return DiagGaussian{mean, ls};
 }
 
+double GaussianPolicyImpl::MeanSaturation(const torch::Tensor& obs) {
+  torch::NoGradGuard no_grad;
+  return (mean_net_->forward(obs).abs() > 3.0).to(torch::kFloat32).mean().item<double>();  // of (B, act_dim)
+}
+
 void GaussianPolicyImpl::ProjectLogStd() {
   torch::NoGradGuard no_grad;
   log_std.clamp_min_(options_.log_std_min);

@@ -31,14 +31,15 @@ Metrics ToMetrics(const TrpoMetrics& m) {
           {"train/approx_kl", m.kl},                      {"train/entropy_loss", -m.entropy},
           {"train/value_loss", m.value_loss},             {"train/explained_variance", m.explained_variance},
           {"train/step_fraction", m.step_fraction},       {"train/line_search_evals", double(m.line_search_evals)},
-          {"train/std", m.std_mean}};
+          {"train/std", m.std_mean},                      {"train/mean_saturation", m.mean_saturation}};
 }
 
 Metrics ToMetrics(const PpoMetrics& m) {
   return {{"train/policy_gradient_loss", m.policy_loss}, {"train/value_loss", m.value_loss},
           {"train/approx_kl", m.approx_kl},             {"train/clip_fraction", m.clip_fraction},
           {"train/entropy_loss", -m.entropy},           {"train/explained_variance", m.explained_variance},
-          {"train/n_epochs", double(m.epochs)},         {"train/std", m.std_mean}};
+          {"train/n_epochs", double(m.epochs)},         {"train/std", m.std_mean},
+          {"train/mean_saturation", m.mean_saturation}};
 }
 
 Metrics ToMetrics(const SacMetrics& m) {

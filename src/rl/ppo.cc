@@ -111,6 +111,7 @@ PpoMetrics Ppo::Update(const OnPolicyBatch& batch) {
     torch::NoGradGuard no_grad;
     m.std_mean = torch::exp(policy_->forward(obs.slice(0, 0, 1)).log_std).mean().item<double>();
   }
+  m.mean_saturation = policy_->MeanSaturation(obs);
   return m;
 }
 

@@ -35,6 +35,22 @@ TEST(GaussianPolicyRowTest, OneRowMeanLogStdAndSampleEqualTheBatchedPathTo1e6) {
   EXPECT_TRUE(policy->Act(x, /*deterministic=*/true, g1).equal(row.mean));
 }
 
+// The saturation diagnostic counts mean entries whose pre-tanh value exceeds 3 in magnitude: none for a fresh
+// policy (output layer x 0.1), exactly 2 of 6 dims when the output bias is (5, 0, -5, 0, 0, 2.9) and weights are 0.
+TEST(GaussianPolicyTest, MeanSaturationIsZeroFreshAndTwoSixthsWithBiasesPlusMinus5) {
+  GaussianPolicy policy = MakePolicy();
+  torch::manual_seed(3);
+  const torch::Tensor x = torch::randn({64, 17});  // (64, 17)
+  EXPECT_EQ(policy->MeanSaturation(x), 0.0);
+  {
+    torch::NoGradGuard no_grad;
+    auto params = policy->named_parameters();
+    params["mean.output.weight"].zero_();
+    params["mean.output.bias"].copy_(torch::tensor({5.0f, 0.0f, -5.0f, 0.0f, 0.0f, 2.9f}));
+  }
+  EXPECT_NEAR(policy->MeanSaturation(x), 2.0 / 6.0, 1e-7);
+}
+
 // SAC's antithetic pairs: R noise rows per state give the same samples and log-probs as the states repeated
 // R times (to 1e-6), and the twin Q on (B states, R B actions) equals it on the repeated states.
 TEST(SquashedGaussianPolicyTest, RepeatedNoiseRowsEqualRepeatedStatesTo1e6) {

@@ -41,6 +41,9 @@ class GaussianPolicyImpl : public torch::nn::Module {
   torch::Tensor Act(const torch::Tensor& obs, bool deterministic, at::Generator& gen);  // (B, act_dim)
   const PolicyOptions& options() const { return options_; }
   Mlp& mean_net() { return mean_net_; }  // mean = tanh(mean_net(s))
+  // Fraction of the (B, act_dim) mean entries whose pre-tanh value has |x| > 3 (tanh' < 0.01): a saturated mean
+  // barely moves under a policy-gradient step, so a run stuck there cannot leave it.
+  double MeanSaturation(const torch::Tensor& obs);
   // Raises log-std entries below log_std_min to it, so a saved policy holds the std it acts with.
   void ProjectLogStd();
   torch::Tensor log_std;  // (1, act_dim) parameter

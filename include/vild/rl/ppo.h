@@ -47,6 +47,7 @@ struct PpoMetrics {
   double explained_variance = 0.0;
   int epochs = 0;             // policy steps taken before the KL stop
   double std_mean = 0.0;
+  double mean_saturation = 0.0;  // fraction of batch mean entries with |pre-tanh| > 3, after the last step
 };
 
 class Ppo {

@@ -54,6 +54,7 @@ struct TrpoMetrics {
   double step_fraction = 0.0;     // accepted line-search fraction (0: step rejected)
   int line_search_evals = 0;
   double std_mean = 0.0;          // mean policy standard deviation
+  double mean_saturation = 0.0;   // fraction of batch mean entries with |pre-tanh| > 3, after the step
 };
 
 // x ~= A^{-1} b by conjugate gradients on the matrix-vector product `Av` (A symmetric positive definite).
