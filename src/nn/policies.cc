@@ -55,9 +55,9 @@ DiagGaussian GaussianPolicyImpl::forward(const torch::Tensor& obs) {
   return DiagGaussian{mean, ls};
 }
 
-double GaussianPolicyImpl::MeanSaturation(const torch::Tensor& obs) {
+double MeanSaturation(const torch::Tensor& mean) {
   torch::NoGradGuard no_grad;
-  return (mean_net_->forward(obs).abs() > 3.0).to(torch::kFloat32).mean().item<double>();  // of (B, act_dim)
+  return (mean.abs() > std::tanh(3.0)).to(torch::kFloat32).mean().item<double>();
 }
 
 void GaussianPolicyImpl::ProjectLogStd() {

@@ -109,9 +109,10 @@ PpoMetrics Ppo::Update(const OnPolicyBatch& batch) {
   m.clip_fraction = ((ratio.detach() - 1.0).abs() > config_.clip).to(torch::kFloat32).mean().item<double>();
   {
     torch::NoGradGuard no_grad;
-    m.std_mean = torch::exp(policy_->forward(obs.slice(0, 0, 1)).log_std).mean().item<double>();
+    const nn::DiagGaussian dist = policy_->forward(obs);  // after the last step: (T, act_dim) each
+    m.std_mean = torch::exp(dist.log_std).mean().item<double>();
+    m.mean_saturation = nn::MeanSaturation(dist.mean);
   }
-  m.mean_saturation = policy_->MeanSaturation(obs);
   return m;
 }
 

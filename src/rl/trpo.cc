@@ -213,7 +213,7 @@ void Trpo::PolicyStep(const torch::Tensor& obs, const torch::Tensor& act, const 
     const nn::DiagGaussian dist = policy_->forward(obs);
     m.entropy = dist.Entropy().mean().item<double>();
     m.std_mean = torch::exp(dist.log_std).mean().item<double>();
-    m.mean_saturation = policy_->MeanSaturation(obs);
+    m.mean_saturation = nn::MeanSaturation(dist.mean);
   }
 }
 

@@ -41,14 +41,14 @@ TEST(GaussianPolicyTest, MeanSaturationIsZeroFreshAndTwoSixthsWithBiasesPlusMinu
   GaussianPolicy policy = MakePolicy();
   torch::manual_seed(3);
   const torch::Tensor x = torch::randn({64, 17});  // (64, 17)
-  EXPECT_EQ(policy->MeanSaturation(x), 0.0);
+  EXPECT_EQ(MeanSaturation(policy->forward(x).mean), 0.0);
   {
     torch::NoGradGuard no_grad;
     auto params = policy->named_parameters();
     params["mean.output.weight"].zero_();
     params["mean.output.bias"].copy_(torch::tensor({5.0f, 0.0f, -5.0f, 0.0f, 0.0f, 2.9f}));
   }
-  EXPECT_NEAR(policy->MeanSaturation(x), 2.0 / 6.0, 1e-7);
+  EXPECT_NEAR(MeanSaturation(policy->forward(x).mean), 2.0 / 6.0, 1e-7);
 }
 
 // SAC's antithetic pairs: R noise rows per state give the same samples and log-probs as the states repeated

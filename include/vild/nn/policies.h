@@ -41,9 +41,6 @@ class GaussianPolicyImpl : public torch::nn::Module {
   torch::Tensor Act(const torch::Tensor& obs, bool deterministic, at::Generator& gen);  // (B, act_dim)
   const PolicyOptions& options() const { return options_; }
   Mlp& mean_net() { return mean_net_; }  // mean = tanh(mean_net(s))
-  // Fraction of the (B, act_dim) mean entries whose pre-tanh value has |x| > 3 (tanh' < 0.01): a saturated mean
-  // barely moves under a policy-gradient step, so a run stuck there cannot leave it.
-  double MeanSaturation(const torch::Tensor& obs);
   // Raises log-std entries below log_std_min to it, so a saved policy holds the std it acts with.
   void ProjectLogStd();
   torch::Tensor log_std;  // (1, act_dim) parameter
@@ -53,6 +50,10 @@ class GaussianPolicyImpl : public torch::nn::Module {
   Mlp mean_net_{nullptr};
 };
 TORCH_MODULE(GaussianPolicy);
+
+// Fraction of the entries of a tanh-bounded mean (B, act_dim) whose pre-tanh value has |x| > 3 (tanh' < 0.01),
+// i.e. |mean| > tanh(3): a saturated mean barely moves under a policy-gradient step, so a run stuck there stays.
+double MeanSaturation(const torch::Tensor& mean);
 
 // What a SAC policy sample returns.
 struct SquashedSample {
