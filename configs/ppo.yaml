@@ -14,6 +14,7 @@ default:
   hidden: [100, 100]
   activation: relu
   log_std_min: -20        # floor of the policy's log-std (the reference's clamp)
+  policy_mean: tanh       # mean = tanh(net) in [-1, 1] (the reference); linear: unbounded, as SB3 (the env clips)
   steps: 5000000
   eval_every: 5000
   eval_episodes: 10

@@ -16,6 +16,7 @@ default:
   hidden: [100, 100]
   activation: tanh
   log_std_min: -20        # floor of the policy's log-std (the reference's clamp)
+  policy_mean: tanh       # mean = tanh(net) in [-1, 1] (the reference); linear: unbounded, as SB3 (the env clips)
   fisher: reference       # the reference code's Fisher-vector product: the exact Gaussian Fisher ("analytic") plus 2v
                           # on the first N x act_dim parameters (its slice std_index + M.shape[0]); docs/benchmarks.md
   steps: 5000000

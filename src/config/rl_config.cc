@@ -123,7 +123,7 @@ std::vector<Field> AlgoFields(RlRunConfig& c) {
             Bind("entropy_coef", t.entropy_coef), Bind("value_lr", t.value_lr), BindInt("value_epochs", t.value_epochs),
             BindInt("value_batch", t.value_batch), Bind("hidden", t.hidden), Bind("activation", t.activation),
             Bind("log_std_init", t.log_std_init), Bind("log_std_min", t.log_std_min),
-            Bind("timeout_as_terminal", t.timeout_as_terminal), Bind("fisher", t.fisher),
+            Bind("policy_mean", t.policy_mean), Bind("timeout_as_terminal", t.timeout_as_terminal), Bind("fisher", t.fisher),
             BindInt("update_threads", t.update_threads)};
   }
   if (c.algo == "ppo") {
@@ -133,7 +133,8 @@ std::vector<Field> AlgoFields(RlRunConfig& c) {
             Bind("kl_stop", p.kl_stop), Bind("entropy_coef", p.entropy_coef), Bind("policy_lr", p.policy_lr),
             Bind("value_lr", p.value_lr),
             Bind("hidden", p.hidden), Bind("activation", p.activation), Bind("log_std_init", p.log_std_init),
-            Bind("log_std_min", p.log_std_min), Bind("timeout_as_terminal", p.timeout_as_terminal),
+            Bind("log_std_min", p.log_std_min), Bind("policy_mean", p.policy_mean),
+            Bind("timeout_as_terminal", p.timeout_as_terminal),
             BindInt("update_threads", p.update_threads)};
   }
   if (c.algo == "sac") {

@@ -28,6 +28,12 @@ torch::Tensor DiagGaussian::Sample(at::Generator& gen) const {
   return mean + torch::exp(log_std) * at::randn(mean.sizes(), gen, mean.options());
 }
 
+bool ParsePolicyMean(const std::string& name) {
+  if (name == "tanh") return true;
+  if (name == "linear") return false;
+  throw std::invalid_argument("unknown policy mean '" + name + "'; expected tanh or linear");
+}
+
 GaussianPolicyImpl::GaussianPolicyImpl(const PolicyOptions& options) : options_(options) {
   mean_net_ = register_module(
       "mean", Mlp(MlpOptions{options.obs_dim, options.act_dim, options.hidden, options.activation, 0.1}));
@@ -38,19 +44,20 @@ DiagGaussian GaussianPolicyImpl::forward(const torch::Tensor& obs) {
   // A rollout or evaluation row: the element-wise part as plain loops, each LibTorch op on (1, act_dim) costing
   // more than its arithmetic.
   if (IsRowInference(obs)) {
-    torch::Tensor mean = mean_net_->forward(obs).contiguous();  // (1, act_dim), tanh applied in place
+    torch::Tensor mean = mean_net_->forward(obs).contiguous();  // (1, act_dim), tanh applied in place below
     torch::Tensor ls = torch::empty_like(mean);                 // (1, act_dim)
     float* m = mean.data_ptr<float>();
     float* l = ls.data_ptr<float>();
     const torch::Tensor log_std_c = log_std.contiguous();
     const float* p = log_std_c.data_ptr<float>();
     for (int64_t d = 0; d < mean.size(1); ++d) {
-      m[d] = std::tanh(m[d]);
+      if (options_.tanh_mean) m[d] = std::tanh(m[d]);
       l[d] = std::clamp(p[d], static_cast<float>(options_.log_std_min), static_cast<float>(kLogStdMax));
     }
     return DiagGaussian{mean, ls};
   }
-  torch::Tensor mean = torch::tanh(mean_net_->forward(obs));                          // (B, act_dim)
+  torch::Tensor mean = mean_net_->forward(obs);  // (B, act_dim)
+  if (options_.tanh_mean) mean = torch::tanh(mean);
   torch::Tensor ls = torch::clamp(log_std, options_.log_std_min, kLogStdMax).expand_as(mean);  // (B, act_dim)
   return DiagGaussian{mean, ls};
 }

@@ -63,11 +63,18 @@ std::vector<std::string> KeysOf() {
   return keys;
 }
 
+// `policy_mean` ("tanh" or "linear") for a Gaussian (TRPO/PPO) policy, empty for SAC's squashed one.
 nlohmann::json PolicyMeta(const std::string& algo, const EnvSpec& spec, const std::vector<int64_t>& hidden,
-                          const std::string& activation) {
-  return {{"format", "vild-policy"}, {"version", 1},        {"algo", algo},        {"env", spec.id},
-          {"obs_dim", spec.obs_dim()}, {"act_dim", spec.act_dim()}, {"hidden", hidden}, {"activation", activation}};
+                          const std::string& activation, const std::string& policy_mean) {
+  nlohmann::json meta = {{"format", "vild-policy"}, {"version", 1},        {"algo", algo},        {"env", spec.id},
+                         {"obs_dim", spec.obs_dim()}, {"act_dim", spec.act_dim()}, {"hidden", hidden},
+                         {"activation", activation}};
+  if (!policy_mean.empty()) meta["policy_mean"] = policy_mean;
+  return meta;
 }
+
+// A Gaussian policy file's mean: files written before the key existed hold a tanh mean.
+std::string PolicyMeanOf(const nlohmann::json& meta) { return meta.value("policy_mean", std::string("tanh")); }
 
 // A policy file's meta entry, its dims checked against `spec`.
 nlohmann::json ReadPolicyMeta(torch::serialize::InputArchive& archive, const EnvSpec& spec, const std::string& path) {
@@ -113,9 +120,11 @@ torch::serialize::InputArchive OpenPolicyArchive(Source& source, const std::stri
 }
 
 // The policy archive of a file for a warm start, checked against the agent's family and architecture (hidden
-// sizes and activation: the same weights under another activation would be another policy).
+// sizes, activation and, for a Gaussian policy, its mean: the same weights under another one would be another
+// policy).
 torch::serialize::InputArchive OpenPolicyForInit(const std::string& path, const EnvSpec& spec, bool squashed,
-                                                 const std::vector<int64_t>& hidden, const std::string& activation) {
+                                                 const std::vector<int64_t>& hidden, const std::string& activation,
+                                                 const std::string& policy_mean) {
   torch::serialize::InputArchive archive = OpenPolicyArchive(path, path);
   const nlohmann::json meta = ReadPolicyMeta(archive, spec, path);
   const std::string algo = meta.at("algo").get<std::string>();
@@ -133,6 +142,10 @@ torch::serialize::InputArchive OpenPolicyForInit(const std::string& path, const 
   if (file_activation != activation) {
     throw std::invalid_argument("init policy " + path + ": activation " + file_activation + " differs from the config's " +
                                 activation);
+  }
+  if (!squashed && PolicyMeanOf(meta) != policy_mean) {
+    throw std::invalid_argument("init policy " + path + ": policy_mean " + PolicyMeanOf(meta) +
+                                " differs from the config's " + policy_mean);
   }
   torch::serialize::InputArchive policy;
   archive.read("policy", policy);
@@ -194,7 +207,7 @@ class OnPolicyAgent final : public Agent {
 
   void SavePolicy(torch::serialize::OutputArchive& archive) const override {
     const auto& c = impl_.config();
-    archive.write("meta", c10::IValue(PolicyMeta(algo_, env_->spec(), c.hidden, c.activation).dump()));
+    archive.write("meta", c10::IValue(PolicyMeta(algo_, env_->spec(), c.hidden, c.activation, c.policy_mean).dump()));
     torch::serialize::OutputArchive policy;
     impl_.policy()->save(policy);
     archive.write("policy", policy);
@@ -202,7 +215,8 @@ class OnPolicyAgent final : public Agent {
 
   void InitPolicy(const std::string& path) override {
     const auto& c = impl_.config();
-    torch::serialize::InputArchive policy = OpenPolicyForInit(path, env_->spec(), false, c.hidden, c.activation);
+    torch::serialize::InputArchive policy = OpenPolicyForInit(path, env_->spec(), false, c.hidden, c.activation,
+                                                                    c.policy_mean);
     impl_.policy()->load(policy);
     impl_.policy()->ProjectLogStd();  // a warm start below this run's log-std floor starts at the floor
   }
@@ -289,7 +303,7 @@ class SacAgent final : public Agent {
 
   void SavePolicy(torch::serialize::OutputArchive& archive) const override {
     const auto& c = sac_.config();
-    archive.write("meta", c10::IValue(PolicyMeta(algo_, env_->spec(), c.hidden, c.activation).dump()));
+    archive.write("meta", c10::IValue(PolicyMeta(algo_, env_->spec(), c.hidden, c.activation, "").dump()));
     torch::serialize::OutputArchive policy;
     const_cast<Sac&>(sac_).policy()->save(policy);
     archive.write("policy", policy);
@@ -297,7 +311,7 @@ class SacAgent final : public Agent {
 
   void InitPolicy(const std::string& path) override {
     const auto& c = sac_.config();
-    torch::serialize::InputArchive policy = OpenPolicyForInit(path, env_->spec(), true, c.hidden, c.activation);
+    torch::serialize::InputArchive policy = OpenPolicyForInit(path, env_->spec(), true, c.hidden, c.activation, "");
     sac_.InitPolicy(policy);
   }
 
@@ -376,6 +390,7 @@ std::unique_ptr<PolicyRunner> RunnerFromArchive(torch::serialize::InputArchive& 
   const nlohmann::json meta = ReadPolicyMeta(archive, spec, path);
   nn::PolicyOptions o{spec.obs_dim(), spec.act_dim(), meta.at("hidden").get<std::vector<int64_t>>(),
                       nn::ParseActivation(meta.at("activation").get<std::string>()), 0.0};
+  o.tanh_mean = nn::ParsePolicyMean(PolicyMeanOf(meta));
   torch::serialize::InputArchive policy;
   archive.read("policy", policy);
   const std::string algo = meta.at("algo").get<std::string>();

@@ -25,6 +25,7 @@ void PpoConfig::Validate() const {
   Require("ppo", !hidden.empty(), "hidden", hidden.size(), "a non-empty list of layer widths");
   Require("ppo", update_threads == 1 || update_threads == 2, "update_threads", update_threads, "1 or 2");
   internal::RequireLogStd("ppo", log_std_min, log_std_init);
+  Require("ppo", policy_mean == "tanh" || policy_mean == "linear", "policy_mean", policy_mean, "'tanh' or 'linear'");
   nn::ParseActivation(activation);
 }
 
@@ -34,7 +35,7 @@ Ppo::Ppo(const EnvSpec& spec, const PpoConfig& config, uint64_t seed)
   const nn::Activation act = nn::ParseActivation(config_.activation);
   policy_ = nn::GaussianPolicy(
       nn::PolicyOptions{spec.obs_dim(), spec.act_dim(), config_.hidden, act, config_.log_std_init,
-                        config_.log_std_min});
+                        config_.log_std_min, nn::ParsePolicyMean(config_.policy_mean)});
   value_ = nn::ValueNet(spec.obs_dim(), config_.hidden, act);
   nn::InitLinears(*policy_, gen_);  // one seed fixes the initialisation; nothing global is seeded
   nn::InitLinears(*value_, gen_);

@@ -27,6 +27,7 @@ void TrpoConfig::Validate() const {
   Require("trpo", value_epochs >= 0, "value_epochs", value_epochs, ">= 0");
   Require("trpo", value_batch >= 1, "value_batch", value_batch, ">= 1");
   internal::RequireLogStd("trpo", log_std_min, log_std_init);
+  Require("trpo", policy_mean == "tanh" || policy_mean == "linear", "policy_mean", policy_mean, "'tanh' or 'linear'");
   Require("trpo", !hidden.empty(), "hidden", hidden.size(), "a non-empty list of layer widths");
   nn::ParseActivation(activation);
   Require("trpo", update_threads == 1 || update_threads == 2, "update_threads", update_threads, "1 or 2");
@@ -58,7 +59,7 @@ Trpo::Trpo(const EnvSpec& spec, const TrpoConfig& config, uint64_t seed)
   const nn::Activation act = nn::ParseActivation(config_.activation);
   policy_ = nn::GaussianPolicy(
       nn::PolicyOptions{spec.obs_dim(), spec.act_dim(), config_.hidden, act, config_.log_std_init,
-                        config_.log_std_min});
+                        config_.log_std_min, nn::ParsePolicyMean(config_.policy_mean)});
   value_ = nn::ValueNet(spec.obs_dim(), config_.hidden, act);
   nn::InitLinears(*policy_, gen_);  // one seed fixes the initialisation; nothing global is seeded
   nn::InitLinears(*value_, gen_);
@@ -98,7 +99,8 @@ std::function<torch::Tensor(const torch::Tensor&)> Trpo::FisherOperator(const to
       return nn::FlatGrad(hv).detach() + damping * v;
     };
   }
-  // Analytic: F = J^T diag(1/sigma^2) J / N on the mean's parameters, 2 I on the log-std, no cross terms.
+  // Analytic: F = J^T diag(1/sigma^2) J / N on the mean's parameters, 2 I on the log-std, no cross terms; J is
+  // the mean's Jacobian, tanh' times the net's (dmean below) for a tanh mean.
   nn::Mlp net = policy_->mean_net();
   const std::vector<torch::Tensor> net_params = net->parameters();
   std::vector<int64_t> net_index(params.size(), -1);  // params[i] is net_params[net_index[i]], or log_std (-1)
@@ -109,7 +111,8 @@ std::function<torch::Tensor(const torch::Tensor&)> Trpo::FisherOperator(const to
   }
   const torch::Tensor mean = dist.mean;                                          // (N, act_dim), with graph
   const torch::Tensor inv_var = torch::exp(-2.0 * dist.log_std).detach();        // (N, act_dim)
-  const torch::Tensor slope = (1 - mean.detach().pow(2)) * inv_var / double(obs.size(0));  // tanh' / (sigma^2 N)
+  const torch::Tensor dmean = policy_->options().tanh_mean ? 1 - mean.detach().pow(2) : torch::ones_like(inv_var);
+  const torch::Tensor slope = dmean * inv_var / double(obs.size(0));  // d mean / d net-output / (sigma^2 N)
   // "reference": the reference code adds 2 v to flat entries [std_index, std_index + M.shape[0]) with M of length
   // N x act_dim and the log-std first, so the first N x act_dim entries (log-std, then the mean net's weights and
   // biases in layer order, each weight row-major) get +2 v, not only the log-std's act_dim.

@@ -51,6 +51,37 @@ TEST(GaussianPolicyTest, MeanSaturationIsZeroFreshAndTwoSixthsWithBiasesPlusMinu
   EXPECT_NEAR(MeanSaturation(policy->forward(x).mean), 2.0 / 6.0, 1e-7);
 }
 
+// policy_mean "linear": the mean is the net's output itself (output bias (5, 0, -5, 0, 0, 2.9), weights 0 give
+// exactly 5 and -5 where the tanh mean gives tanh 5), on the batched and the one-row path; 3 of 6 entries lie beyond
+// the bound; unknown names throw.
+TEST(GaussianPolicyTest, LinearMeanIsTheNetOutputFiveWhereTanhMeanIsTanhFive) {
+  PolicyOptions o;
+  o.obs_dim = 17;
+  o.act_dim = 6;
+  o.tanh_mean = ParsePolicyMean("linear");
+  GaussianPolicy linear(o);
+  GaussianPolicy bounded = MakePolicy();
+  for (GaussianPolicy* p : {&linear, &bounded}) {
+    torch::NoGradGuard no_grad;
+    auto params = (*p)->named_parameters();
+    params["mean.output.weight"].zero_();
+    params["mean.output.bias"].copy_(torch::tensor({5.0f, 0.0f, -5.0f, 0.0f, 0.0f, 2.9f}));
+  }
+  torch::manual_seed(3);
+  const torch::Tensor x = torch::randn({4, 17});  // (4, 17)
+  torch::NoGradGuard no_grad;
+  const torch::Tensor batch = linear->forward(x).mean;                 // (4, 6)
+  const torch::Tensor row = linear->forward(x.slice(0, 0, 1)).mean;    // (1, 6)
+  EXPECT_FLOAT_EQ(batch[2][0].item<float>(), 5.0f);
+  EXPECT_FLOAT_EQ(batch[2][2].item<float>(), -5.0f);
+  EXPECT_FLOAT_EQ(row[0][0].item<float>(), 5.0f);
+  EXPECT_FLOAT_EQ(row[0][5].item<float>(), 2.9f);
+  EXPECT_FLOAT_EQ(bounded->forward(x).mean[2][0].item<float>(), std::tanh(5.0f));
+  EXPECT_NEAR(MeanSaturation(batch), 3.0 / 6.0, 1e-7);  // 5, -5 and 2.9: the entries the env clips
+  EXPECT_TRUE(ParsePolicyMean("tanh"));
+  EXPECT_THROW(ParsePolicyMean("relu"), std::invalid_argument);
+}
+
 // SAC's antithetic pairs: R noise rows per state give the same samples and log-probs as the states repeated
 // R times (to 1e-6), and the twin Q on (B states, R B actions) equals it on the repeated states.
 TEST(SquashedGaussianPolicyTest, RepeatedNoiseRowsEqualRepeatedStatesTo1e6) {

@@ -272,6 +272,29 @@ TEST(TrainerTest, PolicyFileRoundTripGivesIdenticalActionsAndChecksDims) {
   fs::remove_all(dir);
 }
 
+// A linear-mean policy file loads as a linear mean: the same greedy actions to the bit after 3 TRPO iterations
+// (a tanh applied on load would change every non-zero one).
+TEST(TrainerTest, LinearMeanPolicyFileRoundTripGivesIdenticalActions) {
+  const std::string dir = TempDir("policy_linear");
+  fs::create_directories(dir);
+  AgentConfigs configs = SmallConfigs();
+  configs.trpo.policy_mean = "linear";
+  auto agent = MakeAgent("trpo", std::make_unique<PointEnv>(), configs, 42);
+  for (int i = 0; i < 3; ++i) agent->Iterate();
+  SavePolicyFile(*agent, dir + "/policy.pt");
+  auto runner = LoadPolicyFile(dir + "/policy.pt", PointEnv::MakeSpec());
+  const std::vector<double> expected = PolicyOutputs(*agent);
+  std::vector<double> loaded;
+  for (double x : {-0.7, 0.1, 0.9}) {
+    const double obs[2] = {x, -x};
+    double a[2];
+    runner->ActGreedy(obs, a);
+    loaded.insert(loaded.end(), {a[0], a[1]});
+  }
+  EXPECT_EQ(loaded, expected);
+  fs::remove_all(dir);
+}
+
 TEST(TrainerTest, CheckpointGivenAsPolicyFileIsRefusedNamingPolicyPt) {
   const std::string dir = TempDir("checkpoint_as_policy");
   MakeTrainer("ppo", 1000, dir)->Run();
@@ -306,7 +329,7 @@ TEST_P(InitPolicyTest, FreshAgentOfAnotherSeedActsLikeTheSavedPolicyThenTrains) 
 
 INSTANTIATE_TEST_SUITE_P(Algos, InitPolicyTest, testing::Values("trpo", "sac"));
 
-TEST(TrainerTest, InitPolicyNamesTheFileWhenFamilyHiddenOrActivationDiffer) {
+TEST(TrainerTest, InitPolicyNamesTheFileWhenFamilyHiddenActivationOrPolicyMeanDiffer) {
   const std::string dir = TempDir("init_bad");
   auto t = MakeTrainer("trpo", 1000, dir);
   t->Run();
@@ -330,6 +353,10 @@ TEST(TrainerTest, InitPolicyNamesTheFileWhenFamilyHiddenOrActivationDiffer) {
   configs.trpo.activation = configs.trpo.activation == "tanh" ? "relu" : "tanh";
   auto other_act = MakeAgent("trpo", std::make_unique<PointEnv>(), configs, 1);
   expect_error(*other_act, file, "activation");
+  configs = AgentConfigs{};
+  configs.trpo.policy_mean = "linear";
+  auto linear = MakeAgent("trpo", std::make_unique<PointEnv>(), configs, 1);
+  expect_error(*linear, file, "policy_mean tanh differs from the config's linear");
   expect_error(*other_act, dir + "/missing.pt", "does not exist");
   fs::remove_all(dir);
 }

@@ -27,14 +27,16 @@ TEST(ConjugateGradientTest, Solves3x3SpdSystemTo1e6) {
 
 // The Fisher of a Gaussian policy, built explicitly: mean parameters get (1/N) sum_i J_i^T diag(1/sigma^2) J_i
 // (J_i the Jacobian of the mean at sample i), each log-std entry gets 2, cross terms vanish.
-class FisherTest : public testing::TestWithParam<std::string> {};
+// Parameters: the Fisher method, the policy mean (tanh or linear).
+class FisherTest : public testing::TestWithParam<std::tuple<std::string, std::string>> {};
 
 TEST_P(FisherTest, FisherVectorProductMatchesExplicitFisherOnTinyNetTo1e5) {
   const EnvSpec spec = PointEnv::MakeSpec();
   TrpoConfig cfg;
   cfg.hidden = {3};
   cfg.damping = 0.1;
-  cfg.fisher = GetParam();
+  cfg.fisher = std::get<0>(GetParam());
+  cfg.policy_mean = std::get<1>(GetParam());
   Trpo trpo(spec, cfg, 1);
   {
     torch::NoGradGuard g;
@@ -61,7 +63,7 @@ TEST_P(FisherTest, FisherVectorProductMatchesExplicitFisherOnTinyNetTo1e5) {
   // log_std is the policy's first parameter.
   for (int64_t d = 0; d < 2; ++d) fisher[d][d] += 2.0;
   // "reference": 2 more on the next N x act_dim - act_dim = 8 entries (W0's 6, b0's first 2) of the P = 19.
-  if (GetParam() == "reference") {
+  if (cfg.fisher == "reference") {
     for (int64_t e = 2; e < 10; ++e) fisher[e][e] += 2.0;
   }
   const torch::Tensor v = torch::randn({p_count}, trpo.generator());
@@ -70,7 +72,9 @@ TEST_P(FisherTest, FisherVectorProductMatchesExplicitFisherOnTinyNetTo1e5) {
   EXPECT_LT((got - expected).abs().max().item<double>(), 1e-5 * std::max(1.0, expected.abs().max().item<double>()));
 }
 
-INSTANTIATE_TEST_SUITE_P(Methods, FisherTest, testing::Values("analytic", "reference", "double-backprop"));
+INSTANTIATE_TEST_SUITE_P(Methods, FisherTest,
+                         testing::Combine(testing::Values("analytic", "reference", "double-backprop"),
+                                          testing::Values("tanh", "linear")));
 
 // On the paper's 2 x 100 tanh policy the forward-mode analytic product equals the Hessian of the mean KL.
 TEST(TrpoTest, AnalyticFisherEqualsDoubleBackpropOnPaperNetTo1e5) {
@@ -192,6 +196,15 @@ TEST(TrpoConfigTest, ValidateNamesFieldAndValue) {
     FAIL();
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("trpo.log_std_min must be in [-20, 2), got 2"), std::string::npos) << e.what();
+  }
+  cfg = TrpoConfig{};
+  cfg.policy_mean = "relu";
+  try {
+    cfg.Validate();
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("trpo.policy_mean must be 'tanh' or 'linear', got relu"), std::string::npos)
+        << e.what();
   }
 }
 

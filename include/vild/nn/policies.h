@@ -2,6 +2,7 @@
 // The paper's policy, value and Q networks (vild_method.md §2.4), as LibTorch modules.
 
 #include <cstdint>
+#include <string>
 
 #include <torch/torch.h>
 
@@ -30,17 +31,22 @@ struct PolicyOptions {
   Activation activation = Activation::kTanh;
   double log_std_init = 0.0;
   double log_std_min = kLogStdMin;  // lower clamp of the TRPO/PPO log-std (the reference's -20)
+  bool tanh_mean = true;            // TRPO/PPO mean = tanh(MLP(s)) (the reference); false: MLP(s), as SB3
 };
 
-// TRPO/PPO policy: mean = tanh(MLP(s)) in [-1, 1]; state-independent log-std (init 0) clamped to
-// [log_std_min, 2] in the forward pass; actions are unsquashed Gaussian samples; the test action is the mean.
+// "tanh" or "linear" (the TRPO/PPO configs' policy_mean) -> PolicyOptions::tanh_mean; throws naming the value.
+bool ParsePolicyMean(const std::string& name);
+
+// TRPO/PPO policy: mean = tanh(MLP(s)) in [-1, 1] (or MLP(s) unbounded, tanh_mean = false); state-independent
+// log-std (init 0) clamped to [log_std_min, 2] in the forward pass; actions are unsquashed Gaussian samples (the
+// env clips them); the test action is the mean.
 class GaussianPolicyImpl : public torch::nn::Module {
  public:
   explicit GaussianPolicyImpl(const PolicyOptions& options);
   DiagGaussian forward(const torch::Tensor& obs);  // obs (B, obs_dim)
   torch::Tensor Act(const torch::Tensor& obs, bool deterministic, at::Generator& gen);  // (B, act_dim)
   const PolicyOptions& options() const { return options_; }
-  Mlp& mean_net() { return mean_net_; }  // mean = tanh(mean_net(s))
+  Mlp& mean_net() { return mean_net_; }  // mean = tanh(mean_net(s)), or mean_net(s) without tanh_mean
   // Raises log-std entries below log_std_min to it, so a saved policy holds the std it acts with.
   void ProjectLogStd();
   torch::Tensor log_std;  // (1, act_dim) parameter
@@ -51,8 +57,9 @@ class GaussianPolicyImpl : public torch::nn::Module {
 };
 TORCH_MODULE(GaussianPolicy);
 
-// Fraction of the entries of a tanh-bounded mean (B, act_dim) whose pre-tanh value has |x| > 3 (tanh' < 0.01),
-// i.e. |mean| > tanh(3): a saturated mean barely moves under a policy-gradient step, so a run stuck there stays.
+// Fraction of the entries of a mean (B, act_dim) with |mean| > tanh(3): for a tanh mean its pre-tanh value has
+// |x| > 3 (tanh' < 0.01), so a policy-gradient step barely moves it and a run stuck there stays; for a linear mean
+// the entries the env clips to its bound.
 double MeanSaturation(const torch::Tensor& mean);
 
 // What a SAC policy sample returns.

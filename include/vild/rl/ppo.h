@@ -33,6 +33,7 @@ struct PpoConfig {
   std::string activation = "relu";  // the reference code's PPO activation
   double log_std_init = 0.0;
   double log_std_min = -20.0;        // floor of the policy's log-std (the reference's clamp); higher keeps noise
+  std::string policy_mean = "tanh";  // "tanh": mean in [-1, 1] (the reference); "linear": unbounded, as SB3
   bool timeout_as_terminal = false;  // true: time-limit ends do not bootstrap (the reference code)
   int update_threads = 2;            // 2: each epoch's value step runs beside its policy step (the same numbers)
   void Validate() const;             // throws std::invalid_argument naming the field and value

@@ -35,6 +35,7 @@ struct TrpoConfig {
   std::string activation = "tanh";
   double log_std_init = 0.0;
   double log_std_min = -20.0;        // floor of the policy's log-std (the reference's clamp); higher keeps noise
+  std::string policy_mean = "tanh";  // "tanh": mean in [-1, 1] (the reference); "linear": unbounded, as SB3
   bool timeout_as_terminal = false;  // true: time-limit ends do not bootstrap (the reference code)
   // Fisher-vector products: "analytic" (the Gaussian Fisher, J^T diag(1/sigma^2) J / N on the mean's parameters and
   // 2 on each log-std, J v by forward mode), "reference" (the same plus the reference code's extra 2 v on the flat
