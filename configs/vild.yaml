@@ -25,7 +25,9 @@ Hopper-v2: {rl: trpo}
 Humanoid-v2: {rl: sac}
 # Pendulum: aligned pairs (the default); the reference's shifted pairs, `--set vild.demo_pairing=next-state`,
 # score -347.2 +- 71.6 over seeds 1-5 against -457.0 +- 228.3, but with a lower median (-306 against -231):
-# docs/benchmarks.md.
+# docs/benchmarks.md. The tanh policy mean saturates on one seed in eleven (seed 2, -1369.1); an unbounded mean,
+# `--set policy_mean=linear` (not the paper's setting), fails on none: -272.3 +- 16.3 over seeds 1-11 against
+# -350.9 +- 102.3, with a lower median (-257 against -239).
 Pendulum-v0:
   rl: trpo
   vild:

@@ -123,8 +123,8 @@ std::vector<Field> AlgoFields(RlRunConfig& c) {
             Bind("entropy_coef", t.entropy_coef), Bind("value_lr", t.value_lr), BindInt("value_epochs", t.value_epochs),
             BindInt("value_batch", t.value_batch), Bind("hidden", t.hidden), Bind("activation", t.activation),
             Bind("log_std_init", t.log_std_init), Bind("log_std_min", t.log_std_min),
-            Bind("policy_mean", t.policy_mean), Bind("timeout_as_terminal", t.timeout_as_terminal), Bind("fisher", t.fisher),
-            BindInt("update_threads", t.update_threads)};
+            Bind("policy_mean", t.policy_mean), Bind("timeout_as_terminal", t.timeout_as_terminal),
+            Bind("fisher", t.fisher), BindInt("update_threads", t.update_threads)};
   }
   if (c.algo == "ppo") {
     rl::PpoConfig& p = c.agent.ppo;

@@ -44,7 +44,7 @@ DiagGaussian GaussianPolicyImpl::forward(const torch::Tensor& obs) {
   // A rollout or evaluation row: the element-wise part as plain loops, each LibTorch op on (1, act_dim) costing
   // more than its arithmetic.
   if (IsRowInference(obs)) {
-    torch::Tensor mean = mean_net_->forward(obs).contiguous();  // (1, act_dim), tanh applied in place below
+    torch::Tensor mean = mean_net_->forward(obs).contiguous();  // (1, act_dim), the tanh (if any) applied below
     torch::Tensor ls = torch::empty_like(mean);                 // (1, act_dim)
     float* m = mean.data_ptr<float>();
     float* l = ls.data_ptr<float>();
