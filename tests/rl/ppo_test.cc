@@ -126,6 +126,15 @@ TEST(PpoConfigTest, ValidateNamesFieldAndValue) {
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("ppo.clip must be > 0, got 0"), std::string::npos) << e.what();
   }
+  cfg = PpoConfig{};
+  cfg.policy_mean = "squashed";
+  try {
+    cfg.Validate();
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("ppo.policy_mean must be 'tanh' or 'linear', got squashed"), std::string::npos)
+        << e.what();
+  }
 }
 
 }  // namespace
