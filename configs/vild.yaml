@@ -17,7 +17,8 @@ default:
 # (docs/benchmarks.md, HalfCheetah (8)); with the truncated weights kept, `--set log_std_min=-1.386294` (std >= 0.25)
 # scores 4030 +- 324, both 4825 +- 72 (HalfCheetah (9)). These three were measured with the exact Fisher
 # (`fisher=analytic`); with configs/trpo.yaml's `fisher: reference` (the reference code's) the defaults score
-# 4103 +- 83 (4080 +- 63 over seeds 1-9), and with the std floor as well 4766 +- 117 (HalfCheetah (10)).
+# 4103 +- 83 (4080 +- 63 over seeds 1-9), with the std floor as well 4766 +- 117 and with unit weights instead
+# 4536.8 +- 62.1 (HalfCheetah (10)).
 HalfCheetah-v2: {rl: trpo}
 Ant-v2: {rl: trpo}
 Walker2d-v2: {rl: trpo}
