@@ -215,8 +215,8 @@ class OnPolicyAgent final : public Agent {
 
   void InitPolicy(const std::string& path) override {
     const auto& c = impl_.config();
-    torch::serialize::InputArchive policy = OpenPolicyForInit(path, env_->spec(), false, c.hidden, c.activation,
-                                                                    c.policy_mean);
+    torch::serialize::InputArchive policy =
+        OpenPolicyForInit(path, env_->spec(), false, c.hidden, c.activation, c.policy_mean);
     impl_.policy()->load(policy);
     impl_.policy()->ProjectLogStd();  // a warm start below this run's log-std floor starts at the floor
   }

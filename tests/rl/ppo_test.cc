@@ -128,13 +128,8 @@ TEST(PpoConfigTest, ValidateNamesFieldAndValue) {
   }
   cfg = PpoConfig{};
   cfg.policy_mean = "squashed";
-  try {
-    cfg.Validate();
-    FAIL();
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("ppo.policy_mean must be 'tanh' or 'linear', got squashed"), std::string::npos)
-        << e.what();
-  }
+  const std::string error = testing_util::ErrorOf([&] { cfg.Validate(); });
+  EXPECT_NE(error.find("ppo.policy_mean must be 'tanh' or 'linear', got squashed"), std::string::npos) << error;
 }
 
 }  // namespace

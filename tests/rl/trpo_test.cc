@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include "../testing/errors.h"
 #include "../testing/on_policy_runs.h"
 #include "../testing/point_env.h"
 #include "../testing/policy_eval.h"
@@ -199,13 +200,8 @@ TEST(TrpoConfigTest, ValidateNamesFieldAndValue) {
   }
   cfg = TrpoConfig{};
   cfg.policy_mean = "relu";
-  try {
-    cfg.Validate();
-    FAIL();
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("trpo.policy_mean must be 'tanh' or 'linear', got relu"), std::string::npos)
-        << e.what();
-  }
+  const std::string error = testing_util::ErrorOf([&] { cfg.Validate(); });
+  EXPECT_NE(error.find("trpo.policy_mean must be 'tanh' or 'linear', got relu"), std::string::npos) << error;
 }
 
 }  // namespace
