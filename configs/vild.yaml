@@ -18,7 +18,8 @@ default:
 # scores 4030 +- 324, both 4825 +- 72 (HalfCheetah (9)). These three were measured with the exact Fisher
 # (`fisher=analytic`); with configs/trpo.yaml's `fisher: reference` (the reference code's) the defaults score
 # 4103 +- 83 (4080 +- 63 over seeds 1-9), with the std floor as well 4766 +- 117 and with unit weights instead
-# 4536.8 +- 62.1 (HalfCheetah (10)).
+# 4536.8 +- 62.1 (HalfCheetah (10)). On datasets/HalfCheetah-v2_tsd.h5 the std floor scores 4508 +- 83 over seeds
+# 1-5, the defaults 3398 +- 86 (docs/benchmarks.md, HalfCheetah TSD).
 HalfCheetah-v2: {rl: trpo}
 Ant-v2: {rl: trpo}
 Walker2d-v2: {rl: trpo}
