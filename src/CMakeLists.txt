@@ -50,6 +50,7 @@ add_library(vild_learn
   core/runtime.cc
   il/vild.cc
   il/vild_run.cc
+  il/run.cc
   nn/mlp.cc
   nn/policies.cc
   nn/optim.cc
