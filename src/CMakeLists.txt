@@ -15,6 +15,7 @@ add_library(vild_env
   env/vec_env.cc
   env/thread_pool.cc
   env/registry.cc
+  env/wrappers.cc
   envs/classic/pendulum.cc
   envs/box2d/lunar_lander.cc
   envs/mujoco/assets.cc
@@ -48,8 +49,13 @@ vild_set_warnings(vild_data)
 add_library(vild_learn
   config/rl_config.cc
   core/runtime.cc
+  il/discriminator.cc
+  il/demo_sampler.cc
+  il/posterior.cc
   il/vild.cc
   il/vild_run.cc
+  il/method.cc
+  il/adversarial.cc
   il/run.cc
   nn/mlp.cc
   nn/policies.cc
@@ -68,3 +74,11 @@ target_include_directories(vild_learn SYSTEM PUBLIC ${TORCH_INCLUDE_DIRS})
 target_link_libraries(vild_learn PUBLIC vild_env vild_data ${TORCH_LIBRARIES} ${CMAKE_DL_LIBS} PRIVATE nlohmann_json::nlohmann_json yaml-cpp)
 target_precompile_headers(vild_learn PUBLIC <torch/torch.h>)
 vild_set_warnings(vild_learn)
+
+# --- vild_methods: the imitation methods, one file each, registering themselves (il/method.h). An object
+# library, so that every method's registration is linked into each program that links it. ---
+file(GLOB VILD_METHOD_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/il/methods/*.cc)
+add_library(vild_methods OBJECT ${VILD_METHOD_SOURCES})
+target_link_libraries(vild_methods PUBLIC vild_learn)
+target_precompile_headers(vild_methods REUSE_FROM vild_learn)
+vild_set_warnings(vild_methods)

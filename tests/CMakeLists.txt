@@ -26,7 +26,7 @@ file(GLOB_RECURSE VILD_LEARN_TEST_SOURCES CONFIGURE_DEPENDS
      ${CMAKE_CURRENT_SOURCE_DIR}/il/*_test.cc
      ${CMAKE_CURRENT_SOURCE_DIR}/config/*_test.cc)
 add_executable(vild_learn_tests ${VILD_LEARN_TEST_SOURCES} testing/torch_threads.cc)
-target_link_libraries(vild_learn_tests PRIVATE vild_learn GTest::gtest GTest::gtest_main)
+target_link_libraries(vild_learn_tests PRIVATE vild_learn vild_methods GTest::gtest GTest::gtest_main)
 target_precompile_headers(vild_learn_tests REUSE_FROM vild_learn)
 target_compile_definitions(vild_learn_tests PRIVATE VILD_TEST_CONFIG_DIR="${PROJECT_SOURCE_DIR}/configs"
                            VILD_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

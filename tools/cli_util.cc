@@ -17,15 +17,6 @@ namespace vild::cli {
 
 namespace fs = std::filesystem;
 
-config::RlRunConfig ReadRunConfig(const std::string& run_dir) {
-  const std::string path = run_dir + "/config.yaml";
-  std::ifstream in(path);
-  if (!in) throw std::invalid_argument("--resume " + run_dir + ": no config.yaml in that run directory");
-  std::stringstream text;
-  text << in.rdbuf();
-  return config::FromYaml(text.str(), path);
-}
-
 double MeanOfLast(const std::vector<std::pair<int64_t, double>>& evals, size_t last, size_t* count) {
   const size_t n = std::min(last, evals.size());
   double sum = 0.0;
@@ -46,12 +37,6 @@ std::string InitPolicyArg(const std::string& init_policy, const std::string& res
     throw std::invalid_argument("--init-policy starts a new run; --resume continues " + resume + " from its checkpoint");
   }
   return fs::absolute(init_policy).string();
-}
-
-void WarmStart(rl::Agent& agent, const config::RlRunConfig& cfg, bool resume) {
-  if (resume || cfg.init_policy.empty()) return;
-  agent.InitPolicy(cfg.init_policy);
-  std::printf("policy warm-started from %s\n", cfg.init_policy.c_str());
 }
 
 std::string RuntimeLabel() {

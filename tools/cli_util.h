@@ -17,14 +17,10 @@ std::string FormatDuration(double seconds);  // h:mm:ss
 double Median(std::vector<double> v);
 // A progress bar on a terminal; plain lines (one per logged row) otherwise.
 std::function<void(const rl::ProgressInfo&)> MakeReporter();
-// The resolved configuration a run wrote into its directory (for --resume); names the file when missing.
-config::RlRunConfig ReadRunConfig(const std::string& run_dir);
 // Fills each replay with the same `steps` uniform-random transitions of `env` (the benchmarks' warm data).
 void FillReplaysWithRandomTransitions(Env& env, uint64_t seed, int steps, const std::vector<rl::Sac*>& sacs);
 // --init-policy as an absolute path for config.yaml ("" when not given); throws when combined with --resume.
 std::string InitPolicyArg(const std::string& init_policy, const std::string& resume);
-// Loads cfg.init_policy into the agent's policy and says so; nothing on resume (the checkpoint has the policy).
-void WarmStart(rl::Agent& agent, const config::RlRunConfig& cfg, bool resume);
 // The BLAS kernels and malloc in use, for benchmark headers: "BLAS OpenBLAS SkylakeX, malloc tcmalloc".
 std::string RuntimeLabel();
 

@@ -211,8 +211,8 @@ void BenchAdamSteps(const BenchVildArgs& args) {
               static_cast<long long>(numel), Median(torch_ms), Median(fused_ms));
 }
 
-// One env step of VILD-SAC's learning as training runs it: Sac::MaybeUpdate with the VILD reward hook (one
-// discriminator call on the replay batch, then the SAC update), for update_threads 1 and 2, interleaved.
+// One env step of VILD-SAC's learning as training runs it: a replay batch, one discriminator call on it, its VILD
+// reward, then the SAC update, for update_threads 1 and 2, interleaved.
 void BenchVildSacStep(const BenchVildArgs& args) {
   const data::Dataset demos = SyntheticDemos(376, 17, 10, 1000, args.seed);
   struct Runner {
@@ -225,26 +225,26 @@ void BenchVildSacStep(const BenchVildArgs& args) {
   for (const int threads : {1, 2}) {
     Runner r;
     il::VildConfig vild_cfg;
-    vild_cfg.update_threads = threads;
+    vild_cfg.disc.update_threads = threads;
     r.vild = std::make_unique<il::Vild>(demos, vild_cfg, "sac", 1000000, args.seed);
     rl::SacConfig cfg;
     cfg.update_threads = threads;
     r.sac = std::make_unique<rl::Sac>(env->spec(), cfg, args.seed);
-    il::Vild* v = r.vild.get();
-    rl::Sac* sac = r.sac.get();
-    sac->set_reward_fn([v, sac](const torch::Tensor& obs, const torch::Tensor& act, const torch::Tensor&) {
-      v->DiscriminatorCall(obs, act, sac->num_steps(), sac->alpha());
-      return v->Reward(obs, act);
-    });
     runners.push_back(std::move(r));
   }
   FillReplaysWithRandomTransitions(*env, args.seed, 2000, {runners[0].sac.get(), runners[1].sac.get()});
-  for (Runner& run : runners) run.sac->MaybeUpdate(run.sac->num_steps());  // warm-up
+  auto step = [](Runner& run) {
+    rl::ReplayBatch batch = run.sac->SampleBatch();
+    run.vild->DiscriminatorCall(batch.obs, batch.action, run.sac->num_steps(), run.sac->alpha());
+    batch.reward = run.vild->Reward(batch.obs, batch.action);
+    run.sac->Update(batch);
+  };
+  for (Runner& run : runners) step(run);  // warm-up
   for (int round = 0; round < args.rounds * 4; ++round) {  // interleaved blocks of 25 steps
     for (Runner& run : runners) {
       for (int i = 0; i < 25; ++i) {
         const auto t0 = Clock::now();
-        run.sac->MaybeUpdate(run.sac->num_steps());
+        step(run);
         run.ms.push_back(Ms(t0, Clock::now()));
       }
     }

@@ -15,6 +15,7 @@
 #include "commands.h"
 #include "vild/config/rl_config.h"
 #include "vild/env/registry.h"
+#include "vild/il/run.h"
 #include "vild/rl/agent.h"
 #include "vild/rl/trainer.h"
 
@@ -37,48 +38,35 @@ struct RlArgs {
   int threads = 1;
 };
 
-std::string DefaultConfigPath(const std::string& algo) { return std::string(VILD_CONFIG_DIR) + "/" + algo + ".yaml"; }
-
 void RunRl(const RlArgs& args) {
   torch::set_num_threads(args.threads);
-  config::RlRunConfig cfg;
-  std::string out = args.out;
-  const bool resume = !args.resume.empty();
-  const std::string init_policy = InitPolicyArg(args.init_policy, args.resume);
-  if (resume) {
-    out = args.resume;
-    cfg = ReadRunConfig(out);
-  } else {
-    if (args.env.empty()) throw std::invalid_argument("--env is required");
-    if (args.out.empty()) throw std::invalid_argument("--out is required");
-    MakeEnv(args.env);  // an unknown id fails here, listing the known ones
-    cfg = config::LoadRlConfig(args.config.empty() ? DefaultConfigPath(args.algo) : args.config, args.algo, args.env);
-    cfg.seed = args.seed;
-    if (!init_policy.empty()) cfg.init_policy = init_policy;
-  }
-  for (const std::string& o : args.overrides) config::ApplyOverride(cfg, o);
-  if (args.steps > 0) config::ApplyOverride(cfg, "steps=" + std::to_string(args.steps));
-  cfg.trainer.out_dir = out;
-  fs::create_directories(out);
-  WriteTextAtomically(out + "/config.yaml", config::ToYaml(cfg));
-
-  EnvOptions options;
-  options.inertia = ParseInertiaMode(cfg.inertia);
-  auto agent = rl::MakeAgent(cfg.algo, MakeEnv(cfg.env, options), cfg.agent, cfg.seed);
-  WarmStart(*agent, cfg, resume);
-  rl::Trainer trainer(cfg.trainer, std::move(agent), MakeEnv(cfg.env, options), cfg.seed);
+  il::RunRequest req;
+  req.rl = args.algo;
+  req.env = args.env;
+  req.seed = args.seed;
+  req.out = args.out;
+  req.config = args.config;
+  req.config_dir = VILD_CONFIG_DIR;
+  req.overrides = args.overrides;
+  if (args.steps > 0) req.overrides.push_back("steps=" + std::to_string(args.steps));
+  req.resume = args.resume;
+  req.init_policy = InitPolicyArg(args.init_policy, args.resume);
+  std::unique_ptr<il::Run> run = il::SetUpRun(req);
+  const config::RlRunConfig& cfg = run->config();
+  if (!run->resumed() && !cfg.init_policy.empty()) std::printf("policy warm-started from %s\n", cfg.init_policy.c_str());
+  rl::Trainer& trainer = run->trainer();
   trainer.set_progress_callback(MakeReporter());
   std::printf("vild rl: %s on %s, %lld steps, seed %llu -> %s%s\n", cfg.algo.c_str(), cfg.env.c_str(),
-              static_cast<long long>(cfg.trainer.total_steps), static_cast<unsigned long long>(cfg.seed), out.c_str(),
-              resume ? " (resumed)" : "");
-  trainer.Run(resume);
+              static_cast<long long>(cfg.trainer.total_steps), static_cast<unsigned long long>(cfg.seed),
+              cfg.trainer.out_dir.c_str(), run->resumed() ? " (resumed)" : "");
+  trainer.Run(run->resumed());
   const auto& evals = trainer.eval_history();
   size_t n = 0;
   const double last100 = MeanOfLast(evals, 100, &n);
   std::printf("final eval return %.2f, best %.2f, mean of the last %zu evaluations %.2f\n",
               evals.empty() ? NAN : evals.back().second, trainer.best_eval_return(), n, last100);
   std::printf("wrote %s/{config.yaml, progress.csv, monitor.csv, checkpoint.pt, policy.pt, best_model.pt}\n",
-              out.c_str());
+              cfg.trainer.out_dir.c_str());
 }
 
 struct EvalArgs {

@@ -1,4 +1,5 @@
-// `vild train --algo vild`: imitation learning from diverse-quality demonstrations.
+// `vild train --algo METHOD`: imitation learning from diverse-quality demonstrations (il/method.h's registry).
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -15,6 +16,8 @@
 #include "vild/config/rl_config.h"
 #include "vild/data/dataset.h"
 #include "vild/env/registry.h"
+#include "vild/il/method.h"
+#include "vild/il/run.h"
 #include "vild/il/vild.h"
 #include "vild/il/vild_run.h"
 #include "vild/rl/agent.h"
@@ -42,83 +45,68 @@ struct TrainArgs {
   bool quiet_ranking = false;
 };
 
-const std::string& ActivationOf(const config::RlRunConfig& c) {
-  if (c.algo == "trpo") return c.agent.trpo.activation;
-  if (c.algo == "ppo") return c.agent.ppo.activation;
-  return c.agent.sac.activation;
-}
-
 void RunTrain(const TrainArgs& args) {
-  if (args.algo != "vild") throw std::invalid_argument("--algo '" + args.algo + "' is unknown; expected vild");
   torch::set_num_threads(args.threads);
-  config::RlRunConfig cfg;
-  std::string out = args.out;
-  const bool resume = !args.resume.empty();
-  const std::string init_policy = InitPolicyArg(args.init_policy, args.resume);
-  if (resume) {
-    out = args.resume;
-    cfg = ReadRunConfig(out);
-  } else {
-    if (args.env.empty()) throw std::invalid_argument("--env is required");
-    if (args.out.empty()) throw std::invalid_argument("--out is required");
-    if (args.demos.empty()) throw std::invalid_argument("--demos is required (a dataset file; see `vild data`)");
-    MakeEnv(args.env);  // an unknown id fails here, listing the known ones
-    const std::string vild_yaml = args.config.empty() ? std::string(VILD_CONFIG_DIR) + "/vild.yaml" : args.config;
-    cfg = config::LoadVildConfig(vild_yaml, VILD_CONFIG_DIR, args.env, args.rl);
-    cfg.seed = args.seed;
-    cfg.demos = args.demos;
-    if (!init_policy.empty()) cfg.init_policy = init_policy;
-  }
-  for (const std::string& o : args.overrides) config::ApplyOverride(cfg, o);
-  if (args.steps > 0) config::ApplyOverride(cfg, "steps=" + std::to_string(args.steps));
-  if (cfg.vild.activation == "auto") cfg.vild.activation = ActivationOf(cfg);  // the RL policy's
-  cfg.trainer.out_dir = out;
-
-  // The demonstrations must belong to this env (dims checked against its spec).
-  data::Dataset demos = data::LoadDataset(cfg.demos);
-  if (cfg.vild.demo_pairing == "next-state") demos = data::PairWithNextState(demos, cfg.demos);
-  if (cfg.vild.split_by_episode) demos = data::SplitByEpisode(demos);  // K = N
-  EnvOptions options;
-  options.inertia = ParseInertiaMode(cfg.inertia);
-  auto env = MakeEnv(cfg.env, options);
-  demos.ValidateFor(cfg.env, env->obs_dim(), env->act_dim(), cfg.demos);
-
-  fs::create_directories(out);
-  WriteTextAtomically(out + "/config.yaml", config::ToYaml(cfg));
-  auto agent = rl::MakeAgent(cfg.algo, std::move(env), cfg.agent, cfg.seed);
-  WarmStart(*agent, cfg, resume);
-  il::Vild vild(demos, cfg.vild, cfg.algo, cfg.trainer.total_steps, cfg.seed);
-  il::VildHooks hooks(vild, *agent, demos, out);
-  rl::Trainer trainer(cfg.trainer, std::move(agent), MakeEnv(cfg.env, options), cfg.seed);
-  trainer.set_hooks(&hooks);
+  il::RunRequest req;
+  req.method = args.resume.empty() ? args.algo : "";
+  req.rl = args.rl;
+  req.env = args.env;
+  req.demos = args.demos;
+  req.seed = args.seed;
+  req.out = args.out;
+  req.config = args.config;
+  req.config_dir = VILD_CONFIG_DIR;
+  req.overrides = args.overrides;
+  if (args.steps > 0) req.overrides.push_back("steps=" + std::to_string(args.steps));
+  req.resume = args.resume;
+  req.init_policy = InitPolicyArg(args.init_policy, args.resume);
+  if (req.resume.empty() && req.method.empty()) throw std::invalid_argument("--algo is required");
+  std::unique_ptr<il::Run> run = il::SetUpRun(req);
+  const config::RlRunConfig& cfg = run->config();
+  const il::Method& method = il::FindMethod(cfg.il);
+  const std::string out = cfg.trainer.out_dir;
+  if (!run->resumed() && !cfg.init_policy.empty()) std::printf("policy warm-started from %s\n", cfg.init_policy.c_str());
+  rl::Trainer& trainer = run->trainer();
   trainer.set_progress_callback(MakeReporter());
+  auto* vild = dynamic_cast<il::VildLearner*>(run->learner());
   const bool quiet = args.quiet_ranking;
-  hooks.set_report_callback([quiet](const il::QualityReport& r) {
-    if (quiet) return;
-    std::vector<int64_t> order(r.quality.size());
-    for (const auto& q : r.quality) order[static_cast<size_t>(q.rank - 1)] = q.k;
-    std::string ranking;
-    for (int64_t k : order) ranking += " " + std::to_string(k);
-    char sp[64] = "";
-    if (!std::isnan(r.spearman_noise)) std::snprintf(sp, sizeof(sp), "  Spearman vs noise %.2f", r.spearman_noise);
-    std::printf("  demonstrators best->worst:%s%s\n", ranking.c_str(), sp);
-  });
-
-  std::printf("vild train: VILD + %s on %s from %s (K = %lld, %lld pairs), %lld steps, seed %llu -> %s%s\n",
-              cfg.algo.c_str(), cfg.env.c_str(), cfg.demos.c_str(), static_cast<long long>(demos.num_demonstrators()),
-              static_cast<long long>(demos.size()), static_cast<long long>(cfg.trainer.total_steps),
-              static_cast<unsigned long long>(cfg.seed), out.c_str(), resume ? " (resumed)" : "");
-  if (!resume) {
-    const double bc = vild.PretrainPosterior();
-    std::printf("q_psi mean pre-trained toward u (%lld steps): final loss %.5f\n",
-                static_cast<long long>(cfg.vild.bc_steps), bc);
+  if (vild != nullptr) {
+    vild->set_report_callback([quiet](const il::QualityReport& r) {
+      if (quiet) return;
+      std::vector<int64_t> order(r.quality.size());
+      for (const auto& q : r.quality) order[static_cast<size_t>(q.rank - 1)] = q.k;
+      std::string ranking;
+      for (int64_t k : order) ranking += " " + std::to_string(k);
+      char sp[64] = "";
+      if (!std::isnan(r.spearman_noise)) std::snprintf(sp, sizeof(sp), "  Spearman vs noise %.2f", r.spearman_noise);
+      std::printf("  demonstrators best->worst:%s%s\n", ranking.c_str(), sp);
+    });
   }
-  trainer.Run(resume);
+  const data::Dataset& demos = run->demos();
+  std::string upper = cfg.il;
+  for (char& ch : upper) ch = static_cast<char>(std::toupper(static_cast<unsigned char>(ch)));
+  const std::string inner = method.offline ? std::string("offline") : cfg.algo;
+  std::printf("vild train: %s + %s on %s from %s (K = %lld, %lld pairs), %lld %s, seed %llu -> %s%s\n", upper.c_str(),
+              inner.c_str(), cfg.env.c_str(), cfg.demos.c_str(), static_cast<long long>(demos.num_demonstrators()),
+              static_cast<long long>(demos.size()), static_cast<long long>(cfg.trainer.total_steps),
+              method.offline ? "gradient steps" : "steps", static_cast<unsigned long long>(cfg.seed), out.c_str(),
+              run->resumed() ? " (resumed)" : "");
+  const double pre = run->Pretrain();
+  if (!std::isnan(pre) && vild != nullptr) {
+    std::printf("q_psi mean pre-trained toward u (%lld steps): final loss %.5f\n",
+                static_cast<long long>(cfg.vild.bc_steps), pre);
+  }
+  trainer.Run(run->resumed());
 
-  const il::QualityReport report = il::MakeQualityReport(vild, demos, trainer.steps());
-  WriteTextAtomically(out + "/demonstrator_quality.json", il::QualityJson(report, demos));
-  std::printf("\nEstimated demonstrator quality (smaller c_k = better):\n%s",
-              il::FormatQualityTable(report, demos).c_str());
+  nlohmann::json j;
+  if (vild != nullptr) {
+    const il::QualityReport report = il::MakeQualityReport(vild->vild(), demos, trainer.steps());
+    WriteTextAtomically(out + "/demonstrator_quality.json", il::QualityJson(report, demos));
+    std::printf("\nEstimated demonstrator quality (smaller c_k = better):\n%s",
+                il::FormatQualityTable(report, demos).c_str());
+    j["discriminator_seconds"] = vild->discriminator_seconds();
+    j["demonstrator_quality"] = nlohmann::json::parse(il::QualityJson(report, demos));
+  }
   const auto& evals = trainer.eval_history();
   size_t n = 0;
   const double last100 = MeanOfLast(evals, 100, &n);
@@ -137,30 +125,31 @@ void RunTrain(const TrainArgs& args) {
     std::printf("Demonstrators: best mean return %.2f, average over demonstrators %.2f\n", best_demo,
                 mean_demo / known);
   }
-  nlohmann::json j;
+  j["method"] = cfg.il;
   j["env"] = cfg.env;
-  j["rl"] = cfg.algo;
+  j["rl"] = method.offline ? "offline" : cfg.algo;
   j["demos"] = cfg.demos;
   j["seed"] = cfg.seed;
   j["total_timesteps"] = trainer.steps();
   j["final_eval_return"] = final_eval;
   j["last100_eval_return"] = last100;
   j["best_eval_return"] = trainer.best_eval_return();
-  j["discriminator_seconds"] = hooks.discriminator_seconds();
-  j["demonstrator_quality"] = nlohmann::json::parse(il::QualityJson(report, demos));
   if (known > 0) j["best_demonstrator_return"] = best_demo;
   WriteTextAtomically(out + "/report.json", j.dump(2) + "\n");
-  std::printf("wrote %s/{config.yaml, progress.csv, monitor.csv, demonstrator_quality.{csv,json}, report.json, "
-              "checkpoint.pt, policy.pt, best_model.pt}\n",
-              out.c_str());
+  std::printf("wrote %s/{config.yaml, progress.csv, monitor.csv,%s report.json, checkpoint.pt, policy.pt, "
+              "best_model.pt}\n",
+              out.c_str(), vild != nullptr ? " demonstrator_quality.{csv,json}," : "");
 }
 
 }  // namespace
 
 void AddTrainCommand(CLI::App& app) {
-  auto* train = app.add_subcommand("train", "Imitation learning from diverse-quality demonstrations (VILD)");
+  auto* train = app.add_subcommand("train", "Imitation learning from diverse-quality demonstrations (VILD and the "
+                                               "paper's baselines)");
   auto a = std::make_shared<TrainArgs>();
-  train->add_option("--algo", a->algo, "vild")->capture_default_str();
+  std::string methods;
+  for (const std::string& m : il::MethodNames()) methods += (methods.empty() ? "" : " | ") + m;
+  train->add_option("--algo", a->algo, "Imitation method: " + methods)->capture_default_str();
   train->add_option("--rl", a->rl, "RL inner loop: trpo | ppo | sac (default: configs/vild.yaml for the env)");
   train->add_option("--env", a->env, "Env id (see `vild envs`)");
   train->add_option("--demos", a->demos, "Dataset file (native HDF5; `vild data import` converts others)");

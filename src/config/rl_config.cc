@@ -1,5 +1,8 @@
 #include "vild/config/rl_config.h"
 
+#include "vild/config/fields.h"
+#include "vild/il/method.h"
+
 #include <functional>
 #include <sstream>
 #include <stdexcept>
@@ -10,17 +13,12 @@ namespace vild::config {
 
 namespace {
 
-// One settable field: its name, a parser from text and a printer.
-struct Field {
-  std::string name;
-  std::function<void(const std::string&)> set;
-  std::function<std::string()> get;
-};
-
 std::string Trim(const std::string& s) {
   const size_t a = s.find_first_not_of(" \t"), b = s.find_last_not_of(" \t");
   return a == std::string::npos ? "" : s.substr(a, b - a + 1);
 }
+
+}  // namespace
 
 Field Bind(const std::string& name, double& v) {
   return {name,
@@ -44,7 +42,7 @@ Field Bind(const std::string& name, double& v) {
 }
 
 template <typename Int>
-Field BindInt(const std::string& name, Int& v) {
+Field BindIntT(const std::string& name, Int& v) {
   return {name,
           [&v, name](const std::string& t) {
             size_t used = 0;
@@ -62,6 +60,9 @@ Field BindInt(const std::string& name, Int& v) {
           },
           [&v] { return std::to_string(v); }};
 }
+
+Field BindInt(const std::string& name, int64_t& v) { return BindIntT(name, v); }
+Field BindInt(const std::string& name, int& v) { return BindIntT(name, v); }
 
 Field Bind(const std::string& name, bool& v) {
   return {name,
@@ -113,6 +114,8 @@ Field Bind(const std::string& name, std::vector<int64_t>& v) {
           }};
 }
 
+namespace {
+
 std::vector<Field> AlgoFields(RlRunConfig& c) {
   if (c.algo == "trpo") {
     rl::TrpoConfig& t = c.agent.trpo;
@@ -150,24 +153,45 @@ std::vector<Field> AlgoFields(RlRunConfig& c) {
   throw std::invalid_argument("unknown algo '" + c.algo + "'; expected trpo, ppo or sac");
 }
 
+std::vector<Field> DiscFields(RlRunConfig& c) {
+  il::DiscriminatorConfig& d = c.disc;
+  std::vector<Field> f = {Bind("loss", d.loss), Bind("negative_reward", d.negative_reward),
+                          Bind("reward_bound", d.reward_bound), Bind("gp_lambda", d.gp_lambda),
+                          Bind("gp_center", d.gp_center), Bind("hidden", d.hidden), Bind("activation", d.activation),
+                          Bind("lr", d.lr), BindInt("batch_size", d.batch_size), BindInt("updates", d.updates),
+                          BindInt("update_threads", d.update_threads)};
+  for (Field& x : f) x.name = "disc." + x.name;
+  return f;
+}
+
 std::vector<Field> VildFields(RlRunConfig& c) {
   il::VildConfig& v = c.vild;
-  std::vector<Field> f = {Bind("loss", v.loss), Bind("negative_reward", v.negative_reward),
-                          Bind("reward_bound", v.reward_bound), Bind("gp_lambda", v.gp_lambda),
-                          Bind("gp_center", v.gp_center), Bind("hidden", v.hidden), Bind("activation", v.activation),
-                          Bind("reward_lr", v.reward_lr), Bind("noise_lr", v.noise_lr),
-                          Bind("posterior_lr", v.posterior_lr), BindInt("batch_size", v.batch_size),
-                          BindInt("reward_updates", v.reward_updates), BindInt("q_steps", v.q_steps),
-                          BindInt("q_steps_late", v.q_steps_late), Bind("q_late_fraction", v.q_late_fraction),
-                          BindInt("bc_steps", v.bc_steps), Bind("noise_model", v.noise_model),
-                          Bind("log_c_init", v.log_c_init), Bind("execution_noise", v.execution_noise),
+  std::vector<Field> f = {Bind("noise_lr", v.noise_lr), Bind("posterior_lr", v.posterior_lr),
+                          BindInt("q_steps", v.q_steps), BindInt("q_steps_late", v.q_steps_late),
+                          Bind("q_late_fraction", v.q_late_fraction), BindInt("bc_steps", v.bc_steps),
+                          Bind("noise_model", v.noise_model), Bind("log_c_init", v.log_c_init),
+                          Bind("execution_noise", v.execution_noise),
                           Bind("importance_sampling", v.importance_sampling), Bind("is_proposal", v.is_proposal),
                           Bind("is_draw", v.is_draw), Bind("psi_coef", v.psi_coef), Bind("psi_l2", v.psi_l2),
                           Bind("posterior_std", v.posterior_std), Bind("split_by_episode", v.split_by_episode),
-                          Bind("demo_pairing", v.demo_pairing),
-                          BindInt("update_threads", v.update_threads)};
+                          Bind("demo_pairing", v.demo_pairing)};
   for (Field& x : f) x.name = "vild." + x.name;
   return f;
+}
+
+// Keys VILD had before the discriminator's were shared: vild.<old> now sets disc.<new>.
+std::string SharedKeyAlias(const std::string& name) {
+  static const std::vector<std::pair<std::string, std::string>> kAliases = {
+      {"vild.loss", "disc.loss"},         {"vild.negative_reward", "disc.negative_reward"},
+      {"vild.reward_bound", "disc.reward_bound"}, {"vild.gp_lambda", "disc.gp_lambda"},
+      {"vild.gp_center", "disc.gp_center"}, {"vild.hidden", "disc.hidden"},
+      {"vild.activation", "disc.activation"}, {"vild.reward_lr", "disc.lr"},
+      {"vild.batch_size", "disc.batch_size"}, {"vild.reward_updates", "disc.updates"},
+      {"vild.update_threads", "disc.update_threads"}};
+  for (const auto& [from, to] : kAliases) {
+    if (name == from) return to;
+  }
+  return name;
 }
 
 std::vector<Field> AllFields(RlRunConfig& c) {
@@ -176,15 +200,23 @@ std::vector<Field> AllFields(RlRunConfig& c) {
                           BindInt("checkpoint_every", c.trainer.checkpoint_every),
                           Bind("eval_async", c.trainer.eval_async), Bind("inertia", c.inertia)};
   for (Field& a : AlgoFields(c)) f.push_back(std::move(a));
-  if (c.il == "vild") {
+  if (!c.il.empty()) {
     f.push_back(Bind("demos", c.demos));
-    for (Field& a : VildFields(c)) f.push_back(std::move(a));
+    for (Field& a : DiscFields(c)) f.push_back(std::move(a));
+    if (c.il == "vild") {
+      for (Field& a : VildFields(c)) f.push_back(std::move(a));
+    } else if (c.options) {
+      for (Field& a : c.options->Fields()) {
+        a.name = c.il + "." + a.name;
+        f.push_back(std::move(a));
+      }
+    }
   }
   return f;
 }
 
 void Set(RlRunConfig& c, const std::string& key, const std::string& value, const std::string& where) {
-  std::string name = key;
+  std::string name = SharedKeyAlias(key);
   if (name.rfind(c.algo + ".", 0) == 0) name = name.substr(c.algo.size() + 1);  // "trpo.max_kl" == "max_kl"
   std::vector<Field> fields = AllFields(c);
   for (Field& f : fields) {
@@ -232,7 +264,14 @@ void ValidateAll(const RlRunConfig& c) {
   if (c.algo == "trpo") c.agent.trpo.Validate();
   if (c.algo == "ppo") c.agent.ppo.Validate();
   if (c.algo == "sac") c.agent.sac.Validate();
-  if (c.il == "vild") c.vild.Validate();
+  if (!c.il.empty()) c.disc.Validate();
+  if (c.il == "vild") {
+    il::VildConfig v = c.vild;
+    v.disc = c.disc;
+    v.Validate();
+  } else if (c.options) {
+    c.options->Validate();
+  }
   if (c.inertia != "legacy" && c.inertia != "modern") {
     throw std::invalid_argument("inertia: '" + c.inertia + "' is unknown; expected legacy or modern");
   }
@@ -261,6 +300,12 @@ RlRunConfig LoadRlConfig(const std::string& yaml_path, const std::string& algo, 
 
 RlRunConfig LoadVildConfig(const std::string& vild_yaml, const std::string& rl_config_dir, const std::string& env,
                            const std::string& rl) {
+  return LoadMethodConfig("vild", vild_yaml, rl_config_dir, env, rl);
+}
+
+RlRunConfig LoadMethodConfig(const std::string& method, const std::string& vild_yaml, const std::string& rl_config_dir,
+                             const std::string& env, const std::string& rl) {
+  const il::Method& m = il::FindMethod(method);
   YAML::Node root;
   try {
     root = YAML::LoadFile(vild_yaml);
@@ -277,8 +322,10 @@ RlRunConfig LoadVildConfig(const std::string& vild_yaml, const std::string& rl_c
   }
   if (algo.empty()) algo = "trpo";
   RlRunConfig c = LoadRlConfig(rl_config_dir + "/" + algo + ".yaml", algo, env);
-  c.il = "vild";
-  if (algo == "ppo") c.vild.gp_lambda = 0.0;  // the reference code's PPO runs have no gradient penalty
+  c.il = method;
+  if (m.options) c.options = m.options();
+  if (m.defaults) m.defaults(c);
+  if (algo == "ppo") c.disc.gp_lambda = 0.0;  // the reference code's PPO runs have no gradient penalty
   ApplySection(c, root["default"], vild_yaml + ": default", "", "rl");
   ApplySection(c, root[env], vild_yaml + ": " + env, "", "rl");
   ValidateAll(c);
@@ -324,7 +371,11 @@ RlRunConfig FromYaml(const std::string& yaml_text, const std::string& origin) {
   c.algo = root["algo"].as<std::string>();
   c.env = root["env"].as<std::string>();
   c.seed = root["seed"].as<uint64_t>();
-  if (root["il"]) c.il = root["il"].as<std::string>();
+  if (root["il"]) {
+    c.il = root["il"].as<std::string>();
+    const il::Method& m = il::FindMethod(c.il);
+    if (m.options) c.options = m.options();
+  }
   if (root["init_policy"]) c.init_policy = root["init_policy"].as<std::string>();
   for (const auto& kv : root) {
     const std::string key = kv.first.as<std::string>();

@@ -20,7 +20,7 @@ void CheckSize(const EnvSpec& spec, const char* what, size_t got, int want) {
 
 void Env::Reset(Span<double> obs, std::optional<uint64_t> seed) {
   CheckSize(spec_, "observation buffer", obs.size(), obs_dim());
-  if (seed) rng_.Seed(*seed);
+  if (seed) Seed(*seed);
   ResetImpl(rng_, obs.data());
   elapsed_steps_ = 0;
   needs_reset_ = false;

@@ -8,6 +8,8 @@
 
 #include "vild/core/files.h"
 #include "vild/env/registry.h"
+#include "vild/env/wrappers.h"
+#include "vild/il/method.h"
 #include "vild/rl/agent.h"
 
 namespace vild::il {
@@ -22,6 +24,94 @@ const std::string& ActivationOf(const config::RlRunConfig& c) {
   return c.agent.sac.activation;
 }
 
+config::RlRunConfig ResolveConfig(const RunRequest& req, bool resume, std::string* out) {
+  config::RlRunConfig cfg;
+  *out = req.out;
+  if (resume) {
+    *out = req.resume;
+    cfg = ReadRunConfig(*out);
+  } else {
+    if (req.env.empty()) throw std::invalid_argument("--env is required");
+    if (req.out.empty()) throw std::invalid_argument("--out is required");
+    MakeEnv(req.env);  // an unknown id fails here, listing the known ones
+    if (req.method.empty()) {
+      const std::string rl = req.rl.empty() ? "trpo" : req.rl;
+      cfg = config::LoadRlConfig(req.config.empty() ? req.config_dir + "/" + rl + ".yaml" : req.config, rl, req.env);
+    } else {
+      FindMethod(req.method);  // an unknown method fails here, listing the known ones
+      if (req.demos.empty()) throw std::invalid_argument("--demos is required (a dataset file; see `vild data`)");
+      const std::string yaml = req.config.empty() ? req.config_dir + "/" + req.method + ".yaml" : req.config;
+      cfg = config::LoadMethodConfig(req.method, yaml, req.config_dir, req.env, req.rl);
+      cfg.demos = req.demos;
+    }
+    cfg.seed = req.seed;
+    if (!req.init_policy.empty()) cfg.init_policy = req.init_policy;
+  }
+  for (const std::string& o : req.overrides) config::ApplyOverride(cfg, o);
+  if (!cfg.il.empty() && cfg.disc.activation == "auto") cfg.disc.activation = ActivationOf(cfg);  // the policy's
+  cfg.trainer.out_dir = *out;
+  return cfg;
+}
+
+class RunImpl final : public Run {
+ public:
+  explicit RunImpl(const RunRequest& req) {
+    resumed_ = !req.resume.empty();
+    std::string out;
+    cfg_ = ResolveConfig(req, resumed_, &out);
+    const Method* method = cfg_.il.empty() ? nullptr : &FindMethod(cfg_.il);
+    EnvOptions options;
+    options.inertia = ParseInertiaMode(cfg_.inertia);
+    std::unique_ptr<Env> env = MakeEnv(cfg_.env, options);
+    if (method != nullptr) {  // the demonstrations must belong to this env (dims checked against its spec)
+      demos_ = data::LoadDataset(cfg_.demos);
+      if (method->prepare_demos) demos_ = method->prepare_demos(cfg_, std::move(demos_));
+      demos_.ValidateFor(cfg_.env, env->obs_dim(), env->act_dim(), cfg_.demos);
+    }
+    if (!out.empty()) {
+      fs::create_directories(out);
+      WriteTextAtomically(out + "/config.yaml", config::ToYaml(cfg_));
+    }
+    const MethodSetup setup{cfg_, demos_, env->spec(), out};
+    if (method != nullptr && !method->offline) learner_ = method->learner(setup);
+    const int contexts = method != nullptr && method->contexts ? method->contexts(cfg_) : 0;
+    if (learner_ && learner_->execution_noise() > 0) {  // the agent acts in [-1, 1]; the noise is added there
+      env = std::make_unique<ActionNoise>(std::make_unique<RescaleAction>(std::move(env)), learner_->execution_noise());
+    }
+    std::unique_ptr<Env> eval_env = MakeEnv(cfg_.env, options);
+    if (contexts > 0) {
+      env = std::make_unique<EpisodeContext>(std::move(env), contexts);
+      eval_env = std::make_unique<EpisodeContext>(std::move(eval_env), contexts);
+    }
+    std::unique_ptr<rl::Agent> agent = method != nullptr && method->offline
+                                           ? method->agent(setup)
+                                           : rl::MakeAgent(cfg_.algo, std::move(env), cfg_.agent, cfg_.seed);
+    if (!resumed_ && !cfg_.init_policy.empty()) agent->InitPolicy(cfg_.init_policy);
+    trainer_ = std::make_unique<rl::Trainer>(cfg_.trainer, std::move(agent), std::move(eval_env), cfg_.seed);
+    if (learner_) trainer_->set_reward_learner(learner_.get());
+  }
+
+  const config::RlRunConfig& config() const override { return cfg_; }
+  rl::Trainer& trainer() override { return *trainer_; }
+  bool resumed() const override { return resumed_; }
+  double Pretrain() override { return resumed_ || !learner_ ? NAN : learner_->Pretrain(); }
+  rl::RewardLearner* learner() override { return learner_.get(); }
+  const rl::RewardLearner& learner_ref() const override {
+    if (!learner_) throw std::logic_error("this run has no reward learner");
+    return *learner_;
+  }
+  const data::Dataset& demos() const override { return demos_; }
+
+ private:
+  config::RlRunConfig cfg_;
+  bool resumed_ = false;
+  data::Dataset demos_;  // before the learner, which refers to it
+  std::unique_ptr<rl::RewardLearner> learner_;
+  std::unique_ptr<rl::Trainer> trainer_;
+};
+
+}  // namespace
+
 config::RlRunConfig ReadRunConfig(const std::string& run_dir) {
   const std::string path = run_dir + "/config.yaml";
   std::ifstream in(path);
@@ -31,61 +121,6 @@ config::RlRunConfig ReadRunConfig(const std::string& run_dir) {
   return config::FromYaml(text.str(), path);
 }
 
-class VildRun final : public Run {
- public:
-  explicit VildRun(const RunRequest& req) {
-    std::string out = req.out;
-    resumed_ = !req.resume.empty();
-    if (resumed_) {
-      out = req.resume;
-      cfg_ = ReadRunConfig(out);
-    } else {
-      const std::string yaml = req.config.empty() ? req.config_dir + "/vild.yaml" : req.config;
-      cfg_ = config::LoadVildConfig(yaml, req.config_dir, req.env, req.rl);
-      cfg_.seed = req.seed;
-      cfg_.demos = req.demos;
-      if (!req.init_policy.empty()) cfg_.init_policy = req.init_policy;
-    }
-    for (const std::string& o : req.overrides) config::ApplyOverride(cfg_, o);
-    if (cfg_.vild.activation == "auto") cfg_.vild.activation = ActivationOf(cfg_);
-    cfg_.trainer.out_dir = out;
-    demos_ = data::LoadDataset(cfg_.demos);
-    if (cfg_.vild.demo_pairing == "next-state") demos_ = data::PairWithNextState(demos_, cfg_.demos);
-    if (cfg_.vild.split_by_episode) demos_ = data::SplitByEpisode(demos_);
-    EnvOptions options;
-    options.inertia = ParseInertiaMode(cfg_.inertia);
-    auto env = MakeEnv(cfg_.env, options);
-    demos_.ValidateFor(cfg_.env, env->obs_dim(), env->act_dim(), cfg_.demos);
-    if (!out.empty()) {
-      fs::create_directories(out);
-      WriteTextAtomically(out + "/config.yaml", config::ToYaml(cfg_));
-    }
-    auto agent = rl::MakeAgent(cfg_.algo, std::move(env), cfg_.agent, cfg_.seed);
-    if (!resumed_ && !cfg_.init_policy.empty()) agent->InitPolicy(cfg_.init_policy);
-    vild_ = std::make_unique<Vild>(demos_, cfg_.vild, cfg_.algo, cfg_.trainer.total_steps, cfg_.seed);
-    hooks_ = std::make_unique<VildHooks>(*vild_, *agent, demos_, out);
-    trainer_ = std::make_unique<rl::Trainer>(cfg_.trainer, std::move(agent), MakeEnv(cfg_.env, options), cfg_.seed);
-    trainer_->set_hooks(hooks_.get());
-  }
-  const config::RlRunConfig& config() const override { return cfg_; }
-  rl::Trainer& trainer() override { return *trainer_; }
-  bool resumed() const override { return resumed_; }
-  double Pretrain() override { return resumed_ ? NAN : vild_->PretrainPosterior(); }
-  Vild& vild() override { return *vild_; }
-  VildHooks& hooks() override { return *hooks_; }
-  const data::Dataset& demos() const override { return demos_; }
-
- private:
-  config::RlRunConfig cfg_;
-  bool resumed_ = false;
-  data::Dataset demos_;
-  std::unique_ptr<Vild> vild_;
-  std::unique_ptr<VildHooks> hooks_;
-  std::unique_ptr<rl::Trainer> trainer_;
-};
-
-}  // namespace
-
-std::unique_ptr<Run> SetUpRun(const RunRequest& request) { return std::make_unique<VildRun>(request); }
+std::unique_ptr<Run> SetUpRun(const RunRequest& request) { return std::make_unique<RunImpl>(request); }
 
 }  // namespace vild::il

@@ -88,27 +88,29 @@ std::string QualityJson(const QualityReport& report, const data::Dataset& demos)
   return j.dump(2) + "\n";
 }
 
-VildHooks::VildHooks(Vild& vild, rl::Agent& agent, const data::Dataset& demos, std::string out_dir)
-    : vild_(vild), agent_(agent), demos_(demos), out_dir_(std::move(out_dir)) {
-  logged_k_ = std::min<int64_t>(20, vild_.demos().num_demonstrators());
-  agent_.set_execution_noise(vild_.config().execution_noise);
-  const bool sac = agent_.algo() == "sac";
-  agent_.set_reward_fn([this, sac](const torch::Tensor& obs, const torch::Tensor& actions, const torch::Tensor&) {
-    const auto t0 = std::chrono::steady_clock::now();
-    // On-policy: reward_updates calls, each with the whole batch as agent data; SAC: one per replay batch.
-    const int calls = sac ? 1 : vild_.config().reward_updates;
-    const int64_t env_steps = steps_ + (sac ? 1 : obs.size(0));  // the counter after this iteration's rollout
-    for (int i = 0; i < calls; ++i) last_ = vild_.DiscriminatorCall(obs, actions, env_steps, agent_.entropy_coef());
-    updated_ = true;
-    disc_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    torch::Tensor rewards = vild_.Reward(obs, actions);  // (B) after the updates, as the reference code
-    rl_reward_min_ = rewards.min().item<double>();
-    rl_reward_max_ = rewards.max().item<double>();
-    return rewards;
-  });
+VildLearner::VildLearner(std::unique_ptr<Vild> vild, const data::Dataset& demos, std::string out_dir)
+    : vild_(std::move(vild)), demos_(demos), out_dir_(std::move(out_dir)) {
+  logged_k_ = std::min<int64_t>(20, vild_->demos().num_demonstrators());
 }
 
-std::vector<std::string> VildHooks::MetricKeys() const {
+void VildLearner::Update(const rl::Experience& batch, const rl::LearnerContext& context) {
+  const auto t0 = std::chrono::steady_clock::now();
+  // On-policy: disc.updates calls, each with the whole batch as agent data; SAC: one per replay batch.
+  const int calls = batch.replay ? 1 : vild_->config().disc.updates;
+  for (int i = 0; i < calls; ++i) {
+    last_ = vild_->DiscriminatorCall(batch.obs, batch.actions, context.env_steps, context.entropy_coef);
+  }
+  disc_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+torch::Tensor VildLearner::Reward(const rl::Experience& batch) {
+  torch::Tensor rewards = vild_->Reward(batch.obs, batch.actions);  // (B) after the updates, as the reference code
+  rl_reward_min_ = rewards.min().item<double>();
+  rl_reward_max_ = rewards.max().item<double>();
+  return rewards;
+}
+
+std::vector<std::string> VildLearner::MetricKeys() const {
   std::vector<std::string> keys = {"vild/posterior_loss", "vild/posterior_std", "vild/noise_loss", "vild/reward_loss",
                                    "vild/gradient_penalty", "vild/demo_reward", "vild/agent_reward",
                                    "vild/rl_reward_min",   "vild/rl_reward_max",  "vild/is_weight_mean",
@@ -117,22 +119,21 @@ std::vector<std::string> VildHooks::MetricKeys() const {
   return keys;
 }
 
-rl::Metrics VildHooks::AfterIterate() {
-  if (!updated_) return {};
-  updated_ = false;
+rl::Metrics VildLearner::LastMetrics() const {
+  if (last_.calls == 0) return {};
   rl::Metrics m = {{"vild/posterior_loss", last_.posterior_loss}, {"vild/posterior_std", last_.posterior_std},
                    {"vild/noise_loss", last_.noise_loss},
                    {"vild/reward_loss", last_.reward_loss},       {"vild/gradient_penalty", last_.gradient_penalty},
                    {"vild/demo_reward", last_.demo_reward},       {"vild/agent_reward", last_.agent_reward},
                    {"vild/rl_reward_min", rl_reward_min_},        {"vild/rl_reward_max", rl_reward_max_},
                    {"vild/is_weight_mean", last_.is_weight_mean}, {"vild/q_steps", double(last_.q_steps)}};
-  const auto q = vild_.Quality();
+  const auto q = vild_->Quality();
   for (int64_t k = 0; k < logged_k_; ++k) m.emplace_back("vild/c_" + std::to_string(k), q[static_cast<size_t>(k)].c_mean);
   return m;
 }
 
-void VildHooks::OnEvaluate(int64_t steps) {
-  report_ = MakeQualityReport(vild_, demos_, steps);
+void VildLearner::OnEvaluate(int64_t steps) {
+  report_ = MakeQualityReport(*vild_, demos_, steps);
   if (!out_dir_.empty()) {
     WriteTextAtomically(out_dir_ + "/demonstrator_quality.json", QualityJson(report_, demos_));
     const std::string csv = out_dir_ + "/demonstrator_quality.csv";
@@ -160,23 +161,23 @@ void VildHooks::OnEvaluate(int64_t steps) {
   if (report_cb_) report_cb_(report_);
 }
 
-void VildHooks::OnResume(int64_t steps) {
+void VildLearner::OnResume(int64_t steps) {
   if (out_dir_.empty()) return;
   const std::string csv = out_dir_ + "/demonstrator_quality.csv";
   rl::TruncateCsvAfter(csv, steps, 1);
   csv_keys_ = rl::AlignCsvColumns(csv, csv_keys_);  // a run started by a binary that wrote other columns
 }
 
-void VildHooks::Save(torch::serialize::OutputArchive& archive) const {
+void VildLearner::Save(torch::serialize::OutputArchive& archive) const {
   torch::serialize::OutputArchive v;
-  vild_.Save(v);
+  vild_->Save(v);
   archive.write("vild", v);
 }
 
-void VildHooks::Load(torch::serialize::InputArchive& archive) {
+void VildLearner::Load(torch::serialize::InputArchive& archive) {
   torch::serialize::InputArchive v;
   archive.read("vild", v);
-  vild_.Load(v);
+  vild_->Load(v);
 }
 
 }  // namespace vild::il

@@ -11,6 +11,7 @@
 
 #include "internal.h"
 #include "vild/core/files.h"
+#include "vild/env/wrappers.h"
 
 namespace vild::rl {
 
@@ -161,18 +162,28 @@ class OnPolicyAgent final : public Agent {
 
   const std::string& algo() const override { return algo_; }
 
-  IterationResult Iterate() override {
-    OnPolicyBatch batch = collector_.Collect(*impl_.policy(), impl_.config().min_batch_steps, impl_.generator());
-    if (reward_fn_) {
-      torch::NoGradGuard no_grad;
-      batch.rewards = reward_fn_(batch.obs, batch.actions, batch.next_obs).reshape({-1}).to(torch::kFloat32);
+  Collected Collect() override {
+    batch_ = collector_.Collect(*impl_.policy(), impl_.config().min_batch_steps, impl_.generator());
+    Collected c;
+    c.steps = batch_.size();
+    c.episode_returns = std::move(batch_.episode_returns);
+    c.episode_lengths = std::move(batch_.episode_lengths);
+    c.experience = Experience{batch_.obs, batch_.actions, batch_.next_obs, batch_.rewards, /*replay=*/false};
+    return c;
+  }
+
+  Metrics Learn(const Experience& experience) override {
+    if (experience.rewards.numel() != batch_.size()) {
+      throw std::invalid_argument(algo_ + ": " + std::to_string(experience.rewards.numel()) + " rewards for a batch of " +
+                                  std::to_string(batch_.size()));
     }
-    IterationResult r;
-    r.steps = batch.size();
-    r.metrics = ToMetrics(impl_.Update(batch));
-    r.episode_returns = std::move(batch.episode_returns);
-    r.episode_lengths = std::move(batch.episode_lengths);
-    return r;
+    batch_.rewards = experience.rewards.detach().reshape({-1}).to(torch::kFloat32);
+    return ToMetrics(impl_.Update(batch_));
+  }
+
+  torch::Tensor LogProb(const torch::Tensor& obs, const torch::Tensor& actions) const override {
+    torch::NoGradGuard no_grad;
+    return const_cast<Algo&>(impl_).policy()->forward(obs).LogProb(actions);  // (B)
   }
 
   std::vector<std::string> MetricKeys() const override {
@@ -185,9 +196,7 @@ class OnPolicyAgent final : public Agent {
     ScaleToEnv(env_->spec(), a.data_ptr<float>(), env_action);
   }
 
-  void set_reward_fn(RewardFn fn) override { reward_fn_ = std::move(fn); }
   double entropy_coef() const override { return impl_.config().entropy_coef; }
-  void set_execution_noise(double stddev) override { collector_.set_execution_noise(stddev); }
 
   void Save(torch::serialize::OutputArchive& archive) const override {
     torch::serialize::OutputArchive algo;
@@ -226,7 +235,7 @@ class OnPolicyAgent final : public Agent {
   std::unique_ptr<Env> env_;
   Algo impl_;
   OnPolicyCollector collector_;
-  RewardFn reward_fn_;
+  OnPolicyBatch batch_;  // the last Collect's
 };
 
 // SAC: one env step per iteration, one update per step after the warm-up.
@@ -234,34 +243,53 @@ class SacAgent final : public Agent {
  public:
   SacAgent(std::unique_ptr<Env> env, const SacConfig& config, uint64_t seed)
       : env_(std::move(env)), sac_(env_->spec(), config, seed), obs_(env_->obs_dim()), next_obs_(env_->obs_dim()),
-        action_(env_->act_dim()), env_action_(env_->act_dim()), noise_rng_(SeedFor(seed, 0xE7)) {
+        action_(env_->act_dim()), env_action_(env_->act_dim()) {
     env_->Reset(Span<double>(obs_), seed);
   }
 
   const std::string& algo() const override { return algo_; }
 
-  IterationResult Iterate() override {
-    IterationResult r;
+  Collected Collect() override {
+    Collected c;
     sac_.Act(obs_.data(), /*deterministic=*/false, action_.data());
-    for (int i = 0; i < env_->act_dim(); ++i) {
-      const double u = execution_noise_ > 0 ? action_[i] + execution_noise_ * noise_rng_.Normal() : action_[i];
-      env_action_[i] = u * std::abs(env_->spec().action_space.high[i]);
-    }
+    for (int i = 0; i < env_->act_dim(); ++i) env_action_[i] = action_[i] * std::abs(env_->spec().action_space.high[i]);
     const StepResult s = env_->Step(Span<const double>(env_action_), Span<double>(next_obs_));
     ++total_steps_;
-    r.steps = 1;
+    c.steps = 1;
     sac_.Observe(obs_.data(), action_.data(), s.reward, next_obs_.data(), s.terminated, s.truncated);
     episode_return_ += s.reward;
     if (s.terminated || s.truncated) {
-      r.episode_returns.push_back(episode_return_);
-      r.episode_lengths.push_back(env_->elapsed_steps());
+      c.episode_returns.push_back(episode_return_);
+      c.episode_lengths.push_back(env_->elapsed_steps());
       episode_return_ = 0.0;
       env_->Reset(Span<double>(obs_));
     } else {
       obs_.swap(next_obs_);
     }
-    if (auto m = sac_.MaybeUpdate(total_steps_)) r.metrics = ToMetrics(*m);
-    return r;
+    if (sac_.UpdateDue(total_steps_)) {
+      batch_ = sac_.SampleBatch();
+      c.experience = Experience{batch_.obs, batch_.action, batch_.next_obs, batch_.reward, /*replay=*/true};
+    }
+    return c;
+  }
+
+  Metrics Learn(const Experience& experience) override {
+    if (experience.rewards.numel() != batch_.size()) {
+      throw std::invalid_argument("sac: " + std::to_string(experience.rewards.numel()) + " rewards for a batch of " +
+                                  std::to_string(batch_.size()));
+    }
+    batch_.reward = experience.rewards.detach().reshape({batch_.size()}).to(torch::kFloat32);
+    return ToMetrics(sac_.Update(batch_));
+  }
+
+  // The exact density of a squashed action a = tanh(x): log N(atanh a; mean, std) - sum log(1 - a^2), with a
+  // clamped into (-1, 1) (a demonstration's u may lie outside). The reference's AIRL-with-SAC treats a as the
+  // pre-tanh x instead (vild_method.md §4.9); we do not reproduce that quirk (docs/baselines.md).
+  torch::Tensor LogProb(const torch::Tensor& obs, const torch::Tensor& actions) const override {
+    torch::NoGradGuard no_grad;
+    const torch::Tensor a = actions.clamp(-1.0 + 1e-6, 1.0 - 1e-6);  // (B, act_dim)
+    const nn::DiagGaussian g = const_cast<Sac&>(sac_).policy()->forward(obs);
+    return g.LogProb(torch::atanh(a)) - torch::log(1 - a.pow(2) + 1e-6).sum(1);  // (B)
   }
 
   std::vector<std::string> MetricKeys() const override { return KeysOf<SacMetrics>(); }
@@ -271,9 +299,7 @@ class SacAgent final : public Agent {
     for (int i = 0; i < env_->act_dim(); ++i) env_action[i] = a[i] * std::abs(env_->spec().action_space.high[i]);
   }
 
-  void set_reward_fn(RewardFn fn) override { sac_.set_reward_fn(std::move(fn)); }
   double entropy_coef() const override { return sac_.alpha(); }
-  void set_execution_noise(double stddev) override { execution_noise_ = stddev; }
 
   void Save(torch::serialize::OutputArchive& archive) const override {
     torch::serialize::OutputArchive algo;
@@ -283,7 +309,6 @@ class SacAgent final : public Agent {
     archive.write("agent_obs", torch::tensor(obs_, torch::kFloat64));
     archive.write("agent_episode_return", torch::tensor(episode_return_, torch::kFloat64));
     archive.write("agent_total_steps", torch::tensor(total_steps_, torch::kInt64));
-    internal::WriteRng(archive, "agent_noise_rng", noise_rng_);
   }
 
   void Load(torch::serialize::InputArchive& archive) override {
@@ -298,7 +323,6 @@ class SacAgent final : public Agent {
     std::copy(obs.data_ptr<double>(), obs.data_ptr<double>() + obs_.size(), obs_.begin());
     episode_return_ = ret.item<double>();
     total_steps_ = steps.item<int64_t>();
-    internal::ReadRng(archive, "agent_noise_rng", noise_rng_);
   }
 
   void SavePolicy(torch::serialize::OutputArchive& archive) const override {
@@ -322,8 +346,7 @@ class SacAgent final : public Agent {
   std::vector<double> obs_, next_obs_, action_, env_action_;
   double episode_return_ = 0.0;
   int64_t total_steps_ = 0;
-  double execution_noise_ = 0.0;
-  Rng noise_rng_;
+  ReplayBatch batch_;  // the last Collect's mini-batch
 };
 
 class GaussianRunner final : public PolicyRunner {
@@ -371,6 +394,16 @@ std::unique_ptr<Agent> MakeAgent(const std::string& algo, std::unique_ptr<Env> e
   if (algo == "ppo") return std::make_unique<OnPolicyAgent<Ppo, PpoConfig>>("ppo", std::move(env), configs.ppo, seed);
   if (algo == "sac") return std::make_unique<SacAgent>(std::move(env), configs.sac, seed);
   throw std::invalid_argument("unknown algo '" + algo + "'; expected trpo, ppo or sac");
+}
+
+IterationResult Agent::Iterate() {
+  Collected c = Collect();
+  IterationResult r;
+  r.steps = c.steps;
+  if (c.experience) r.metrics = Learn(*c.experience);
+  r.episode_returns = std::move(c.episode_returns);
+  r.episode_lengths = std::move(c.episode_lengths);
+  return r;
 }
 
 void SavePolicyFile(const Agent& agent, const std::string& path) { WriteTextAtomically(path, SerializePolicy(agent)); }
@@ -471,6 +504,31 @@ EvalResult EvaluateGreedy(const std::function<void(const double*, double*)>& act
   r.std_error = std::sqrt(var / episodes) / std::sqrt(static_cast<double>(episodes));
   r.mean_length = length_sum / episodes;
   return r;
+}
+
+EvalResult EvaluatePerContext(const std::function<void(const double*, double*)>& act, Env& env, int episodes) {
+  auto* context = FindWrapper<EpisodeContext>(env);
+  if (context == nullptr) throw std::invalid_argument("EvaluatePerContext: " + env.spec().id + " has no EpisodeContext");
+  EvalResult all;
+  double length_sum = 0.0;
+  for (int c = 0; c < context->num_contexts(); ++c) {
+    context->set_fixed_context(c);
+    const EvalResult r = EvaluateGreedy(act, env, episodes);
+    all.context_means.push_back(r.mean_return);
+    all.returns.insert(all.returns.end(), r.returns.begin(), r.returns.end());
+    all.lengths.insert(all.lengths.end(), r.lengths.begin(), r.lengths.end());
+    all.truncated.insert(all.truncated.end(), r.truncated.begin(), r.truncated.end());
+    length_sum += r.mean_length;
+  }
+  context->set_fixed_context(std::nullopt);
+  const auto k = static_cast<double>(all.context_means.size());
+  double mean = 0.0, var = 0.0;
+  for (double x : all.context_means) mean += x / k;
+  for (double x : all.context_means) var += (x - mean) * (x - mean) / k;
+  all.mean_return = mean;
+  all.std_error = std::sqrt(var) / std::sqrt(k);
+  all.mean_length = length_sum / k;
+  return all;
 }
 
 }  // namespace vild::rl

@@ -11,7 +11,7 @@
 namespace vild::rl {
 
 OnPolicyCollector::OnPolicyCollector(Env& env, uint64_t seed)
-    : env_(env), obs_(env.obs_dim()), scaled_action_(env.act_dim()), noise_rng_(SeedFor(seed, 0xE7)) {
+    : env_(env), obs_(env.obs_dim()), scaled_action_(env.act_dim()) {
   env_.Reset(Span<double>(obs_), seed);
 }
 
@@ -30,10 +30,7 @@ OnPolicyBatch OnPolicyCollector::Collect(nn::GaussianPolicyImpl& policy, int64_t
     const torch::Tensor a = policy.Act(obs_t, /*deterministic=*/false, gen).contiguous();  // (1, act_dim)
     const float* ap = a.data_ptr<float>();
     actions.insert(actions.end(), ap, ap + act_dim);
-    for (int i = 0; i < act_dim; ++i) {
-      const double u = execution_noise_ > 0 ? ap[i] + execution_noise_ * noise_rng_.Normal() : ap[i];
-      scaled_action_[i] = u * std::abs(bounds.high[i]);
-    }
+    for (int i = 0; i < act_dim; ++i) scaled_action_[i] = ap[i] * std::abs(bounds.high[i]);
     const auto t0 = std::chrono::steady_clock::now();
     const StepResult r = env_.Step(Span<const double>(scaled_action_), Span<double>(obs_));
     env_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -63,7 +60,6 @@ void OnPolicyCollector::Save(torch::serialize::OutputArchive& archive) const {
   archive.write("collector_obs", torch::tensor(obs_, torch::kFloat64));
   archive.write("collector_episode_return", torch::tensor(episode_return_, torch::kFloat64));
   archive.write("collector_total_steps", torch::tensor(total_steps_, torch::kInt64));
-  internal::WriteRng(archive, "collector_noise_rng", noise_rng_);
 }
 
 void OnPolicyCollector::Load(torch::serialize::InputArchive& archive) {
@@ -78,7 +74,6 @@ void OnPolicyCollector::Load(torch::serialize::InputArchive& archive) {
   std::copy(obs.data_ptr<double>(), obs.data_ptr<double>() + obs.numel(), obs_.begin());
   episode_return_ = ret.item<double>();
   total_steps_ = steps.item<int64_t>();
-  internal::ReadRng(archive, "collector_noise_rng", noise_rng_);
 }
 
 Advantages EstimateAdvantages(nn::ValueNetImpl& value, const OnPolicyBatch& batch, double gamma, double lambda,

@@ -131,23 +131,11 @@ void Sac::Observe(const double* obs, const double* action, double reward, const 
 }
 
 std::optional<SacMetrics> Sac::MaybeUpdate(int64_t total_steps) {
-  if (total_steps < config_.update_after || replay_.size() == 0) return std::nullopt;
+  if (!UpdateDue(total_steps)) return std::nullopt;
   return Update(SampleBatch());
 }
 
-ReplayBatch Sac::SampleBatch() {
-  ReplayBatch batch = replay_.Sample(config_.batch_size, gen_, parallel());
-  if (reward_fn_) {
-    torch::NoGradGuard no_grad;  // the reward model is a fixed function for the RL step
-    torch::Tensor r = reward_fn_(batch.obs, batch.action, batch.next_obs);  // (B)
-    if (r.numel() != batch.size()) {
-      throw std::invalid_argument("Sac: the reward hook returned " + std::to_string(r.numel()) +
-                                  " values for a batch of " + std::to_string(batch.size()));
-    }
-    batch.reward = r.detach().reshape({batch.size()}).to(torch::kFloat32);
-  }
-  return batch;
-}
+ReplayBatch Sac::SampleBatch() { return replay_.Sample(config_.batch_size, gen_, parallel()); }
 
 torch::Tensor Sac::Pair(const torch::Tensor& x) const { return config_.antithetic ? torch::cat({x, x}) : x; }
 

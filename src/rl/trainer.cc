@@ -14,6 +14,7 @@
 
 #include "vild/core/csv.h"
 #include "vild/core/files.h"
+#include "vild/env/wrappers.h"
 
 namespace vild::rl {
 
@@ -133,25 +134,31 @@ Trainer::Trainer(const TrainerConfig& config, std::unique_ptr<Agent> agent, std:
                "rollout/ep_rew_mean", "rollout/ep_len_mean", "eval/mean_reward", "eval/std_error",
                "eval/mean_ep_length"};
   for (const std::string& k : agent_->MetricKeys()) csv_keys_.push_back(k);
+  if (auto* context = FindWrapper<EpisodeContext>(*eval_env_)) {
+    eval_contexts_ = context->num_contexts();
+    for (int c = 0; c < eval_contexts_; ++c) csv_keys_.insert(csv_keys_.begin() + 10 + c, "eval/context_" + std::to_string(c));
+  }
 }
 
-void Trainer::set_hooks(TrainerHooks* hooks) {
-  hooks_ = hooks;
-  if (hooks_ != nullptr) {
-    for (const std::string& k : hooks_->MetricKeys()) csv_keys_.push_back(k);
+void Trainer::set_reward_learner(RewardLearner* learner) {
+  learner_ = learner;
+  if (learner_ != nullptr) {
+    for (const std::string& k : learner_->MetricKeys()) csv_keys_.push_back(k);
   }
 }
 
 void Trainer::StartEvaluation(const Metrics& train) {
   FinishEvaluation();
-  if (hooks_ != nullptr) hooks_->OnEvaluate(steps_);
+  if (learner_ != nullptr) learner_->OnEvaluate(steps_);
   PendingEval p;
   p.steps = steps_;
   p.row = MakeRow(train);
   p.policy = SerializePolicy(*agent_);
   std::shared_ptr<PolicyRunner> runner = PolicyFromBytes(p.policy, eval_env_->spec(), "snapshot");
-  auto evaluate = [runner, env = eval_env_.get(), episodes = config_.eval_episodes] {
-    return EvaluateGreedy([&runner](const double* o, double* a) { runner->ActGreedy(o, a); }, *env, episodes);
+  auto evaluate = [runner, env = eval_env_.get(), episodes = config_.eval_episodes, k = eval_contexts_] {
+    const auto act = [&runner](const double* o, double* a) { runner->ActGreedy(o, a); };
+    if (k == 0) return EvaluateGreedy(act, *env, episodes);
+    return EvaluatePerContext(act, *env, episodes);
   };
   if (config_.eval_async) {
     p.result = std::async(std::launch::async, evaluate);  // the eval env is touched by nobody else until Finish
@@ -170,6 +177,9 @@ void Trainer::FinishEvaluation() {
   const EvalResult e = p.result.get();
   last_eval_ = {{"eval/mean_reward", e.mean_return}, {"eval/std_error", e.std_error},
                 {"eval/mean_ep_length", e.mean_length}};
+  for (size_t c = 0; c < e.context_means.size(); ++c) {
+    last_eval_.emplace_back("eval/context_" + std::to_string(c), e.context_means[c]);
+  }
   evals_.emplace_back(p.steps, e.mean_return);
   if (e.mean_return > best_eval_) {
     best_eval_ = e.mean_return;
@@ -218,7 +228,7 @@ void Trainer::Run(bool resume) {
     TruncateCsvAfter(dir + "/progress.csv", next_eval_ - 1, 1);
     TruncateCsvAfter(dir + "/monitor.csv", steps_, 2);
     csv_keys_ = AlignCsvColumns(dir + "/progress.csv", csv_keys_);  // a run started by a binary with other metrics
-    if (hooks_ != nullptr) hooks_->OnResume(steps_);
+    if (learner_ != nullptr) learner_->OnResume(steps_);
   } else if (!dir.empty()) {
     std::string header;
     for (size_t i = 0; i < csv_keys_.size(); ++i) header += (i ? "," : "") + csv_keys_[i];
@@ -246,15 +256,19 @@ void Trainer::Run(bool resume) {
       StartEvaluation(with_hooks());
       while (next_eval_ <= steps_) next_eval_ += config_.eval_every;
     }
-    if (hooks_ != nullptr) hooks_->BeforeIterate(steps_);
-    IterationResult r = agent_->Iterate();
+    Collected r = agent_->Collect();
+    if (r.experience) {
+      if (learner_ != nullptr) {  // the learner trains on the batch, then rewards it
+        const LearnerContext context{steps_ + r.steps, agent_->entropy_coef(), agent_.get()};
+        learner_->Update(*r.experience, context);
+        r.experience->rewards = learner_->Reward(*r.experience);
+      }
+      Metrics m = agent_->Learn(*r.experience);
+      if (!m.empty()) last_train_ = std::move(m);
+      if (learner_ != nullptr) last_hooks_ = learner_->LastMetrics();
+    }
     steps_ += r.steps;
     ++iterations_;
-    if (!r.metrics.empty()) last_train_ = r.metrics;
-    if (hooks_ != nullptr) {
-      Metrics extra = hooks_->AfterIterate();
-      if (!extra.empty()) last_hooks_ = std::move(extra);
-    }
     elapsed_s_ = elapsed_before + std::chrono::duration<double>(Clock::now() - start).count();
     // Log an evaluation as soon as its episodes are done rather than when the next one starts (the same row).
     if (pending_ && pending_->result.wait_for(std::chrono::seconds(0)) == std::future_status::ready) {
@@ -291,10 +305,10 @@ void Trainer::SaveCheckpoint(const std::string& path) const {
   torch::serialize::OutputArchive archive, agent;
   agent_->Save(agent);
   archive.write("agent", agent);
-  if (hooks_ != nullptr) {
-    torch::serialize::OutputArchive hooks;
-    hooks_->Save(hooks);
-    archive.write("hooks", hooks);
+  if (learner_ != nullptr) {  // under "hooks", the key of checkpoints written before the seam
+    torch::serialize::OutputArchive learner;
+    learner_->Save(learner);
+    archive.write("hooks", learner);
   }
   WriteEnvState(archive, "eval_env", eval_env_->GetState());
   archive.write("trainer_counters",
@@ -322,10 +336,10 @@ void Trainer::LoadCheckpoint(const std::string& path) {
   archive.load_from(path);
   archive.read("agent", agent);
   agent_->Load(agent);
-  if (hooks_ != nullptr) {
-    torch::serialize::InputArchive hooks;
-    archive.read("hooks", hooks);
-    hooks_->Load(hooks);
+  if (learner_ != nullptr) {
+    torch::serialize::InputArchive learner;
+    archive.read("hooks", learner);
+    learner_->Load(learner);
   }
   eval_env_->SetState(ReadEnvState(archive, "eval_env"));
   torch::Tensor counters, elapsed, best, returns, lengths, evals, last_eval;
@@ -347,9 +361,10 @@ void Trainer::LoadCheckpoint(const std::string& path) {
     evals_.emplace_back(static_cast<int64_t>(evals.data_ptr<double>()[i]), evals.data_ptr<double>()[i + 1]);
   }
   last_eval_.clear();
-  if (last_eval.numel() == 3) {
+  if (last_eval.numel() >= 3) {
     const double* v = last_eval.data_ptr<double>();
     last_eval_ = {{"eval/mean_reward", v[0]}, {"eval/std_error", v[1]}, {"eval/mean_ep_length", v[2]}};
+    for (int64_t i = 3; i < last_eval.numel(); ++i) last_eval_.emplace_back("eval/context_" + std::to_string(i - 3), v[i]);
   }
   last_train_ = ReadMetrics(archive, "trainer_last_train");
   last_hooks_ = ReadMetrics(archive, "trainer_last_hooks");

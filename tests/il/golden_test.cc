@@ -20,7 +20,10 @@
 
 #include "../testing/csv.h"
 #include "vild/core/runtime.h"
+#include "vild/env/registry.h"
+#include "vild/rl/agent.h"
 #include "vild/il/run.h"
+#include "vild/il/vild_run.h"
 
 namespace vild::il {
 namespace {
@@ -72,11 +75,13 @@ std::vector<std::string> RunDigest(const std::string& rl) {
   for (const auto& [steps, ret] : run->trainer().eval_history()) {
     out.push_back("eval " + std::to_string(steps) + " " + Num(ret));
   }
-  const Vild& vild = run->vild();
+  const Vild& vild = dynamic_cast<const VildLearner&>(run->learner_ref()).vild();
   for (const auto& q : vild.Quality()) {
     for (size_t d = 0; d < q.c.size(); ++d) out.push_back("c " + std::to_string(q.k) + " " + std::to_string(d) + " " + Num(q.c[d]));
   }
   // The reward and the greedy policy on fixed Pendulum inputs (cos, sin, angular velocity; torque).
+  const std::unique_ptr<rl::PolicyRunner> policy =
+      rl::PolicyFromBytes(rl::SerializePolicy(run->trainer().agent()), GetEnvSpec("Pendulum-v0"), "final policy");
   const std::vector<std::vector<float>> obs = {{1.0f, 0.0f, 0.0f}, {-1.0f, 0.0f, 0.5f}, {0.6f, -0.8f, -3.0f}};
   for (size_t i = 0; i < obs.size(); ++i) {
     const torch::Tensor o = torch::tensor(obs[i]).view({1, 3});
@@ -86,7 +91,7 @@ std::vector<std::string> RunDigest(const std::string& rl) {
     }
     const double o64[3] = {obs[i][0], obs[i][1], obs[i][2]};
     double act = 0.0;
-    run->trainer().agent().ActGreedy(o64, &act);
+    policy->ActGreedy(o64, &act);  // in the env's units, as `vild eval` acts
     out.push_back("greedy " + std::to_string(i) + " " + Num(act));
   }
   fs::remove_all(dir);

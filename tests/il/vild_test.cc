@@ -17,6 +17,7 @@
 #include "../testing/point_env.h"
 #include "vild/config/rl_config.h"
 #include "vild/data/generator.h"
+#include "vild/env/wrappers.h"
 #include "vild/il/vild_run.h"
 #include "vild/rl/agent.h"
 #include "vild/rl/trainer.h"
@@ -150,7 +151,7 @@ TEST(RewardLossTest, LinearAndLogSigmoidEqualHandValuesWithZeroNet) {
   // A zero reward net: logit 0, so r = 2.5 (linear) and each BCE term is log 2; the penalty is lambda (|grad| = 0).
   for (const std::string loss : {"linear", "log-sigmoid"}) {
     VildConfig cfg;
-    cfg.loss = loss;
+    cfg.disc.loss = loss;
     Vild v(TinyDemos(2, 4), cfg, "trpo", 1000, 3);
     SetKnownParameters(v, {0, 0}, {0, 0}, {0, 0});
     const torch::Tensor s = torch::zeros({2, 1}), a = torch::zeros({2, 1}), w = torch::tensor({1.0f, 0.5f});
@@ -191,10 +192,10 @@ double MaxRelativeDiff(torch::nn::Module& a, torch::nn::Module& b) {
 TEST(VildShardedTest, HalfBatchStepsEqualOnePieceStepsTo1e5) {
   for (const std::string loss : {"linear", "log-sigmoid"}) {
     VildConfig cfg;
-    cfg.loss = loss;
-    cfg.activation = "relu";
+    cfg.disc.loss = loss;
+    cfg.disc.activation = "relu";
     cfg.posterior_std = "parameter";  // the same q_psi in both modes
-    cfg.batch_size = 7;
+    cfg.disc.batch_size = 7;
     Vild whole(TinyDemos(3, 6, 2), cfg, "trpo", 1000, 3);
     Vild halves(TinyDemos(3, 6, 2), cfg, "sac", 1000, 3);
     {
@@ -229,8 +230,8 @@ TEST(VildShardedTest, OneAndTwoUpdateThreadsGiveIdenticalCallsFor20Calls) {
   std::vector<std::vector<double>> runs;
   for (const int threads : {1, 2}) {
     VildConfig cfg;
-    cfg.update_threads = threads;
-    cfg.batch_size = 16;
+    cfg.disc.update_threads = threads;
+    cfg.disc.batch_size = 16;
     Vild v(TinyDemos(3, 40, 2), cfg, "sac", 1000, 5);
     torch::manual_seed(1);
     const torch::Tensor obs = torch::randn({32, 1}), act = torch::randn({32, 2});
@@ -410,7 +411,7 @@ TEST(VildConfigTest, ValidateNamesFieldAndValue) {
   c.importance_sampling = "sometimes";
   EXPECT_THAT(testing_util::ErrorOf([&] { c.Validate(); }), testing::HasSubstr("vild.importance_sampling"));
   c = VildConfig{};
-  c.negative_reward = true;  // only meaningful for the log-sigmoid loss
+  c.disc.negative_reward = true;  // only meaningful for the log-sigmoid loss
   EXPECT_THAT(testing_util::ErrorOf([&] { c.Validate(); }), testing::HasSubstr("negative_reward"));
   c = VildConfig{};
   c.demo_pairing = "previous-state";
@@ -460,9 +461,9 @@ double GreedyReturn(rl::Agent& agent, int episodes) {
 }
 
 struct PointRun {
-  std::unique_ptr<Vild> vild;
+  Vild* vild = nullptr;  // owned by the learner
+  std::unique_ptr<VildLearner> learner;
   std::unique_ptr<rl::Trainer> trainer;
-  std::unique_ptr<VildHooks> hooks;
 };
 
 // `vild_total`: the run length VILD schedules for (its q_step switch), 0 = `steps`; a run stopped early for a
@@ -470,9 +471,13 @@ struct PointRun {
 PointRun MakePointRun(const data::Dataset& demos, const VildConfig& cfg, const std::string& algo, int64_t steps,
                       const std::string& dir, uint64_t seed, int64_t vild_total = 0) {
   PointRun r;
-  auto agent = rl::MakeAgent(algo, std::make_unique<PointEnv>(), SmallAgents(), seed);
-  r.vild = std::make_unique<Vild>(demos, cfg, algo, vild_total > 0 ? vild_total : steps, seed);
-  r.hooks = std::make_unique<VildHooks>(*r.vild, *agent, demos, dir);
+  // The run set-up's wrapping: the agent acts in [-1, 1] and its executed actions get VILD's noise.
+  auto env = std::make_unique<ActionNoise>(std::make_unique<RescaleAction>(std::make_unique<PointEnv>()),
+                                           cfg.execution_noise);
+  auto agent = rl::MakeAgent(algo, std::move(env), SmallAgents(), seed);
+  r.learner = std::make_unique<VildLearner>(
+      std::make_unique<Vild>(demos, cfg, algo, vild_total > 0 ? vild_total : steps, seed), demos, dir);
+  r.vild = &r.learner->vild();
   rl::TrainerConfig t;
   t.total_steps = steps;
   t.eval_every = 400;
@@ -480,7 +485,7 @@ PointRun MakePointRun(const data::Dataset& demos, const VildConfig& cfg, const s
   t.checkpoint_every = 400;
   t.out_dir = dir;
   r.trainer = std::make_unique<rl::Trainer>(t, std::move(agent), std::make_unique<PointEnv>(), seed);
-  r.trainer->set_hooks(r.hooks.get());
+  r.trainer->set_reward_learner(r.learner.get());
   return r;
 }
 
@@ -505,7 +510,7 @@ TEST(VildEndToEndTest, TrpoRanksFourDemonstratorsByNoiseWithSpearman1) {
 TEST(VildEndToEndTest, SacRanksDemonstratorsAndLearnsThePointTaskFromMinus30ToBetterThanMinus8In5000Steps) {
   const data::Dataset demos = PointDemos({0.05, 0.3, 0.6, 1.0});
   VildConfig cfg = FastConfig();
-  cfg.batch_size = 64;  // the SAC batch of SmallAgents(): a CI-sized run
+  cfg.disc.batch_size = 64;  // the SAC batch of SmallAgents(): a CI-sized run
   PointRun run = MakePointRun(demos, cfg, "sac", 5000, "", 11);
   run.vild->PretrainPosterior();
   const double before = GreedyReturn(run.trainer->agent(), 10);
@@ -536,7 +541,7 @@ TEST(VildEndToEndTest, SameSeedGivesIdenticalCAndPolicy) {
 }
 
 // The reference code logs the range of the reward it hands to RL ("[D] min / max"); so do we, per logged row.
-TEST(VildHooksTest, LogsTheRlRewardRangeInsideTheLinearBoundsZeroToFive) {
+TEST(VildLearnerTest, LogsTheRlRewardRangeInsideTheLinearBoundsZeroToFive) {
   const data::Dataset demos = PointDemos({0.05, 0.5});
   const std::string dir = TempDir("reward_range");
   PointRun run = MakePointRun(demos, VildConfig{}, "trpo", 1200, dir, 3);
@@ -581,7 +586,7 @@ TEST_P(VildResumeTest, SixHundredPlusResumeEqualsTwelveHundredStraight) {
     return out;
   };
   VildConfig cfg;
-  cfg.batch_size = 64;
+  cfg.disc.batch_size = 64;
   PointRun straight = MakePointRun(demos, cfg, algo, 1200, straight_dir, 8);
   straight.vild->PretrainPosterior();
   straight.trainer->Run();
@@ -613,7 +618,7 @@ TEST(VildResumeTest, ResumeUnderTheFiveColumnRankingLogAddsRewardShareAndKeepsEa
   const data::Dataset demos = PointDemos({0.05, 0.5});
   const std::string dir = TempDir("old_ranking_header");
   VildConfig cfg;
-  cfg.batch_size = 64;
+  cfg.disc.batch_size = 64;
   {
     PointRun first = MakePointRun(demos, cfg, "trpo", 600, dir, 8, /*vild_total=*/1200);
     first.vild->PretrainPosterior();
@@ -663,14 +668,14 @@ TEST(VildRunConfigTest, LunarLanderResolvesToPpoLogSigmoidNegativeRewardsWithout
   const std::string dir = VILD_TEST_CONFIG_DIR;
   const config::RlRunConfig c = config::LoadVildConfig(dir + "/vild.yaml", dir, "LunarLanderContinuous-v2", "");
   EXPECT_EQ(c.algo, "ppo");
-  EXPECT_EQ(c.vild.loss, "log-sigmoid");
-  EXPECT_TRUE(c.vild.negative_reward);
-  EXPECT_EQ(c.vild.gp_lambda, 0.0);
+  EXPECT_EQ(c.disc.loss, "log-sigmoid");
+  EXPECT_TRUE(c.disc.negative_reward);
+  EXPECT_EQ(c.disc.gp_lambda, 0.0);
   EXPECT_EQ(c.agent.ppo.kl_stop, "after_step");  // configs/ppo.yaml: the reference code's early stop
   EXPECT_EQ(c.vild.demo_pairing, "next-state");  // the reference's (s_{t+1}, u_t) LunarLander pairs
   const config::RlRunConfig h = config::LoadVildConfig(dir + "/vild.yaml", dir, "HalfCheetah-v2", "");
   EXPECT_EQ(h.algo, "trpo");
-  EXPECT_EQ(h.vild.gp_lambda, 10.0);
+  EXPECT_EQ(h.disc.gp_lambda, 10.0);
   EXPECT_EQ(h.vild.importance_sampling, "truncated");
   EXPECT_EQ(h.agent.trpo.fisher, "reference");  // configs/trpo.yaml: the reference code's Fisher-vector product
   EXPECT_EQ(h.vild.demo_pairing, "aligned");

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <cstdio>
 #include <set>
 #include <sstream>
@@ -27,8 +28,11 @@ SacConfig FastConfig() {
   return cfg;
 }
 
-// Steps `sac` on `env` for `steps` steps (first reset seeded), returning the metrics of every update.
-std::vector<SacMetrics> RunSteps(Sac& sac, Env& env, int64_t steps, uint64_t seed) {
+using RewardHook = std::function<torch::Tensor(const torch::Tensor& obs, const torch::Tensor& act)>;
+
+// Steps `sac` on `env` for `steps` steps (first reset seeded), returning the metrics of every update; `hook`, when
+// given, replaces each replay batch's rewards before the update (as a reward learner does).
+std::vector<SacMetrics> RunSteps(Sac& sac, Env& env, int64_t steps, uint64_t seed, const RewardHook& hook = nullptr) {
   std::vector<double> obs(env.obs_dim()), next_obs(env.obs_dim()), action(env.act_dim()),
       env_action(env.act_dim());
   std::vector<SacMetrics> out;
@@ -38,7 +42,13 @@ std::vector<SacMetrics> RunSteps(Sac& sac, Env& env, int64_t steps, uint64_t see
     ScaleAction(env.spec(), action.data(), env_action.data());
     const StepResult r = env.Step(env_action, next_obs);
     sac.Observe(obs.data(), action.data(), r.reward, next_obs.data(), r.terminated, r.truncated);
-    if (auto m = sac.MaybeUpdate(sac.num_steps())) out.push_back(*m);
+    if (hook && sac.UpdateDue(sac.num_steps())) {
+      ReplayBatch batch = sac.SampleBatch();
+      batch.reward = hook(batch.obs, batch.action);
+      out.push_back(sac.Update(batch));
+    } else if (auto m = sac.MaybeUpdate(sac.num_steps())) {
+      out.push_back(*m);
+    }
     if (r.terminated || r.truncated) {
       env.Reset(obs);
     } else {
@@ -172,27 +182,22 @@ TEST(SacTest, TruncationBootstrapsUnlessTimeoutAsTerminal) {
   }
 }
 
-TEST(SacTest, RewardHookReplacesRewardsAtSampleTime) {
+TEST(SacTest, SampledBatchesCarryTheStoredEnvRewards) {
   auto env = MakeEnv("Pendulum-v0");
   Sac sac(env->spec(), FastConfig(), 1);
   for (int i = 0; i < 5; ++i) {
     const double obs[3] = {static_cast<double>(i), 0, 0}, action[1] = {0.1 * i};
     sac.Observe(obs, action, -100.0, obs, false, false);
   }
-  sac.set_reward_fn([](const torch::Tensor& obs, const torch::Tensor& act, const torch::Tensor&) {
-    return obs.select(1, 0) + act.select(1, 0);  // (B)
-  });
   const ReplayBatch batch = sac.SampleBatch();
-  EXPECT_TRUE(torch::allclose(batch.reward, batch.obs.select(1, 0) + batch.action.select(1, 0)));
-  // The replay keeps the env rewards.
-  EXPECT_EQ(sac.replay().Gather(torch::arange(5, torch::kInt64)).reward.eq(-100.0f).all().item<bool>(), true);
+  EXPECT_EQ(batch.reward.eq(-100.0f).all().item<bool>(), true);
 }
 
 // update_threads = 2 runs the target's next-state pass beside the reward hook: the same 200 updates, bit for
 // bit, as running them in turn (update_threads = 1), with a hook that does autograd work of its own.
 TEST(SacTest, TwoUpdateThreadsGiveTheMetricsOfOneFor200UpdatesWithAHook) {
   torch::nn::Linear reward_net(4, 1);  // the hook takes one Adam-free gradient step, like a discriminator call
-  auto hook = [&](const torch::Tensor& obs, const torch::Tensor& act, const torch::Tensor&) {
+  auto hook = [&](const torch::Tensor& obs, const torch::Tensor& act) {
     {
       torch::AutoGradMode grad_on(true);
       const torch::Tensor loss = reward_net(torch::cat({obs, act}, 1)).pow(2).mean();
@@ -214,8 +219,7 @@ TEST(SacTest, TwoUpdateThreadsGiveTheMetricsOfOneFor200UpdatesWithAHook) {
     SacConfig cfg = FastConfig();
     cfg.update_threads = threads;
     Sac sac(env->spec(), cfg, 3);
-    sac.set_reward_fn(hook);
-    runs.push_back(RunSteps(sac, *env, 299, 11));
+    runs.push_back(RunSteps(sac, *env, 299, 11, hook));
   }
   ASSERT_EQ(runs[0].size(), 200u);
   ASSERT_EQ(runs[1].size(), 200u);

@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "vild/config/fields.h"
+#include "vild/il/discriminator.h"
 #include "vild/il/vild.h"
 #include "vild/rl/agent.h"
 #include "vild/rl/trainer.h"
@@ -20,10 +22,13 @@ struct RlRunConfig {
   std::string init_policy;         // policy file to warm-start from (`vild rl --init-policy`); "" = fresh init
   rl::TrainerConfig trainer;
   rl::AgentConfigs agent;
-  // Imitation learning (`vild train`): il = "vild" adds the demos path and the `vild.*` keys.
-  std::string il;     // "" (plain RL) | "vild"
+  // Imitation learning (`vild train`): il names the method (il/method.h); it adds the demos path, the shared
+  // discriminator's `disc.*` keys and the method's own `<method>.*` keys.
+  std::string il;     // "" (plain RL) | a registered method: vild, gail, airl, ...
   std::string demos;  // dataset file
-  il::VildConfig vild;
+  il::DiscriminatorConfig disc;
+  il::VildConfig vild;   // VILD's `vild.*` keys (its disc member is set from `disc` at run set-up)
+  OptionsPtr options;    // the other methods' `<method>.*` keys
 };
 
 // Defaults for `algo` on `env`: the struct defaults, then the file's `default:` section, then its `<env>:`
@@ -34,6 +39,9 @@ RlRunConfig LoadRlConfig(const std::string& yaml_path, const std::string& algo, 
 // `default:` and `<env>:` sections override RL keys and the nested `vild:` keys (vild.loss, ...).
 RlRunConfig LoadVildConfig(const std::string& vild_yaml, const std::string& rl_config_dir, const std::string& env,
                            const std::string& rl);
+// The same for any registered method: its defaults, then `method_yaml`'s sections (`disc:` and `<method>:` keys).
+RlRunConfig LoadMethodConfig(const std::string& method, const std::string& method_yaml,
+                             const std::string& rl_config_dir, const std::string& env, const std::string& rl);
 // Applies "key=value" (the algorithm's field names, or trainer keys steps / eval_every / eval_episodes /
 // checkpoint_every, or inertia); throws std::invalid_argument naming the key or value.
 void ApplyOverride(RlRunConfig& config, const std::string& assignment);

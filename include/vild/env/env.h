@@ -65,7 +65,10 @@ class Env {
   int act_dim() const { return spec_.act_dim(); }
 
   // Seeds the env's own RNG stream (like gym's env.seed); Reset continues the stream.
-  void Seed(uint64_t seed) { rng_.Seed(seed); }
+  void Seed(uint64_t seed) {
+    rng_.Seed(seed);
+    SeedImpl(seed);
+  }
   // Starts an episode and writes the first observation (obs_dim). A seed, if given, reseeds first.
   void Reset(Span<double> obs, std::optional<uint64_t> seed = std::nullopt);
   std::vector<double> Reset(std::optional<uint64_t> seed = std::nullopt);
@@ -80,6 +83,8 @@ class Env {
   bool needs_reset() const { return needs_reset_; }
 
  protected:
+  // Seeding beyond the env's own stream (wrappers forward it to the env they wrap).
+  virtual void SeedImpl(uint64_t seed) { (void)seed; }
   virtual void ResetImpl(Rng& rng, double* obs) = 0;
   // Returns reward and terminated; truncation is handled by the base class.
   virtual StepResult StepImpl(const double* action, double* obs) = 0;

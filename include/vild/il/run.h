@@ -1,6 +1,6 @@
 #pragma once
 // One run set-up path for `vild rl` and `vild train` (and the tests): config resolution, the demonstrations,
-// the envs, the agent, the reward learner and the trainer, wired together and ready to Run.
+// the envs and their wrappers, the agent, the reward learner and the trainer, wired together and ready to Run.
 
 #include <cstdint>
 #include <memory>
@@ -9,21 +9,20 @@
 
 #include "vild/config/rl_config.h"
 #include "vild/data/dataset.h"
-#include "vild/il/vild.h"
-#include "vild/il/vild_run.h"
+#include "vild/rl/reward_learner.h"
 #include "vild/rl/trainer.h"
 
 namespace vild::il {
 
 struct RunRequest {
-  std::string method;   // "": plain RL on the env reward (`vild rl`); else an imitation method
-  std::string rl;       // trpo | ppo | sac; "": the method config's choice for the env
+  std::string method;   // "": plain RL on the env reward (`vild rl`); else a registered imitation method
+  std::string rl;       // trpo | ppo | sac; "": the method config's choice for the env (plain RL: trpo)
   std::string env;
   std::string demos;    // dataset file (imitation methods)
   uint64_t seed = 0;
   std::string out;      // run directory ("" with resume: the resumed one)
-  std::string config;   // the config file; "": configs/<method>.yaml (or configs/<rl>.yaml for plain RL)
-  std::string config_dir;  // where configs/ lives
+  std::string config;   // the config file; "": configs/<method>.yaml (plain RL: configs/<rl>.yaml)
+  std::string config_dir;  // the folder of the shipped configs
   std::vector<std::string> overrides;  // key=value, applied in order
   std::string resume;   // a run directory to continue from its checkpoint
   std::string init_policy;  // absolute path of a policy file to warm-start from
@@ -35,12 +34,17 @@ class Run {
   virtual const config::RlRunConfig& config() const = 0;
   virtual rl::Trainer& trainer() = 0;
   virtual bool resumed() const = 0;
-  virtual double Pretrain() = 0;  // the method's pre-training (VILD: q_psi's mean); NaN when it has none
-  virtual Vild& vild() = 0;
-  virtual VildHooks& hooks() = 0;
-  virtual const data::Dataset& demos() const = 0;
+  // The method's pre-training (VILD: q_psi's mean) on a fresh run; NaN when it has none or the run resumed.
+  virtual double Pretrain() = 0;
+  virtual rl::RewardLearner* learner() = 0;  // nullptr for plain RL and offline methods
+  virtual const rl::RewardLearner& learner_ref() const = 0;  // throws std::logic_error when there is none
+  virtual const data::Dataset& demos() const = 0;  // empty for plain RL
 };
 
+// Throws std::invalid_argument naming the flag, file, key or value that is wrong.
 std::unique_ptr<Run> SetUpRun(const RunRequest& request);
+
+// The resolved configuration a run wrote into its directory (for --resume); names the file when missing.
+config::RlRunConfig ReadRunConfig(const std::string& run_dir);
 
 }  // namespace vild::il

@@ -14,6 +14,9 @@
 
 #include "vild/core/rng.h"
 #include "vild/data/dataset.h"
+#include "vild/il/demo_sampler.h"
+#include "vild/il/discriminator.h"
+#include "vild/il/posterior.h"
 #include "vild/nn/mlp.h"
 #include "vild/nn/policies.h"
 #include "vild/nn/sharded.h"
@@ -21,18 +24,11 @@
 namespace vild::il {
 
 struct VildConfig {
-  std::string loss = "linear";  // linear: r = bound * sigmoid(d) | log-sigmoid: r = log D (Eq. 36, "BCE")
-  bool negative_reward = false;  // log-sigmoid only: labels swapped, r = log(1 - D') <= 0 (LunarLander)
-  double reward_bound = 5.0;     // the linear loss's bound (clip_discriminator)
-  double gp_lambda = 10.0;       // gradient penalty weight (0 with PPO in the paper)
-  double gp_center = 1.0;        // penalty (||grad|| - center)^2
-  std::vector<int64_t> hidden = {100, 100};  // reward net and q_psi trunk
-  std::string activation = "auto";  // tanh | relu | auto: the RL policy's (tanh for TRPO, relu for PPO/SAC)
-  double reward_lr = 3e-4;       // Adam, learning_rate_d
+  // The reward net's loss and penalty, the demo batch, the calls per on-policy batch (disc.* keys): shared with the
+  // adversarial baselines. The linear loss is VILD's default; log-sigmoid is Eq. (36)'s "BCE" variant.
+  DiscriminatorConfig disc;
   double noise_lr = 3e-4;        // Adam for omega, learning_rate_d
   double posterior_lr = 3e-4;    // Adam for q_psi, learning_rate_pv
-  int64_t batch_size = 256;      // demo mini-batch of every update
-  int reward_updates = 5;        // discriminator calls per on-policy iteration (SAC: one per env step)
   int q_steps = 10;              // (q_psi, omega) steps per call early in training
   int q_steps_late = 1;          // ... after q_late_fraction of the total env steps
   double q_late_fraction = 0.25;
@@ -50,84 +46,7 @@ struct VildConfig {
   // aligned: u_t with the state it was taken in | next-state: with s_{t+1}, as in the reference's Pendulum and
   // LunarLander files (vild_method.md §4.1)
   std::string demo_pairing = "aligned";
-  // With SAC, the q_psi and reward steps cut their batch into two halves (nn/sharded.h); 2: the halves run on two
-  // threads, 1: in turn (the same numbers). On-policy runs keep one piece.
-  int update_threads = 2;
   void Validate() const;               // throws std::invalid_argument naming the field and value
-};
-
-// Demonstrations as tensors, rows grouped by demonstrator (Dataset's order).
-struct DemoTensors {
-  torch::Tensor obs;      // (N, obs_dim) f32
-  torch::Tensor actions;  // (N, act_dim) f32, the noisy u
-  torch::Tensor k;        // (N) int64
-  std::vector<data::IndexRange> ranges;  // (K) rows of each demonstrator
-  int64_t size() const { return obs.size(0); }
-  int64_t num_demonstrators() const { return static_cast<int64_t>(ranges.size()); }
-};
-DemoTensors ToTensors(const data::Dataset& dataset);
-
-// r_phi: MLP(s, a) -> logit d (output x0.1).
-class RewardNetImpl : public torch::nn::Module {
- public:
-  RewardNetImpl(int64_t obs_dim, int64_t act_dim, const std::vector<int64_t>& hidden, nn::Activation activation);
-  // (B, ds), (B, da) -> (B); or action (R B, da) -> (R B), row r B + i paired with state i.
-  torch::Tensor Logit(const torch::Tensor& obs, const torch::Tensor& action);
-  // The logit of rows x = (s, a) (B, ds + da) and its gradient with respect to x (for the gradient penalty).
-  nn::MlpImpl::OutputAndInputGrad LogitAndInputGrad(const torch::Tensor& x) { return net_->ForwardWithInputGrad(x); }
-
- private:
-  nn::Mlp net_{nullptr};
-};
-TORCH_MODULE(RewardNet);
-
-// q_psi(a | s, u, k): trunk on (s, u), one tanh-mean head per demonstrator, log-std either a free (K, da)
-// parameter (on-policy, not clamped) or per-k linear heads clamped to [-20, 2] (SAC). Samples are
-// tanh(mean + sigma eps), with the log-Jacobian in the log-density (vild_method.md §2.4).
-class PosteriorImpl : public torch::nn::Module {
- public:
-  PosteriorImpl(int64_t obs_dim, int64_t act_dim, int64_t num_demonstrators, const std::vector<int64_t>& hidden,
-                nn::Activation activation, bool state_dependent_std);
-  struct Dist {
-    torch::Tensor mean;     // (B, da) tanh-bounded
-    torch::Tensor log_std;  // (B, da)
-  };
-  Dist forward(const torch::Tensor& obs, const torch::Tensor& u, const torch::Tensor& k);
-  struct Sample {
-    torch::Tensor action;    // (B, da) in (-1, 1)
-    torch::Tensor log_prob;  // (B) summed over dims, tanh-corrected
-  };
-  Sample SampleWithNoise(const Dist& dist, const torch::Tensor& eps) const;  // eps (B, da)
-
- private:
-  nn::Mlp trunk_{nullptr};
-  torch::Tensor mean_w_, mean_b_;        // (K, da, H), (K, da)
-  torch::Tensor std_w_, std_b_;          // heads: (K, da, H), (K, da); parameter: std_b_ (K, da), std_w_ undefined
-  bool state_dependent_std_;
-};
-TORCH_MODULE(Posterior);
-
-// p_omega: log c_{k,d}, one learnable log-variance (Gaussian) or log-scale (Laplace) per demonstrator and dim.
-class NoiseModelImpl : public torch::nn::Module {
- public:
-  NoiseModelImpl(int64_t num_demonstrators, int64_t act_dim, double log_c_init);
-  torch::Tensor C(const torch::Tensor& k) const;  // (B) -> (B, da): exp(log c) + 1e-8
-  torch::Tensor log_c;                            // (K, da) parameter
-};
-TORCH_MODULE(NoiseModel);
-
-// One importance-sampled reward batch.
-struct IsBatch {
-  torch::Tensor index;    // (B) int64 demo rows
-  torch::Tensor weight;   // (B) f32: w(k) for the demo term
-  std::vector<double> proposal;  // (K) p~(k)
-};
-
-// Demonstration rows gathered for one step.
-struct DemoRows {
-  torch::Tensor obs;  // (B, ds)
-  torch::Tensor u;    // (B, da) the noisy demonstrated actions
-  torch::Tensor k;    // (B) int64 demonstrator ids
 };
 
 // One q_psi step: its loss and the batch's mean pre-tanh sigma (how spread the denoised actions a~ still are).
@@ -173,8 +92,8 @@ class Vild {
   torch::Tensor Reward(const torch::Tensor& obs, const torch::Tensor& actions);
 
   // The building blocks (public for tests).
-  torch::Tensor UniformIndex();                                   // (B) first B of a fresh permutation
-  DemoRows GatherDemos(const torch::Tensor& index);  // the rows at index (B), halves on the update threads
+  torch::Tensor UniformIndex() { return sampler_.UniformIndex(); }  // (B) first B of a fresh permutation
+  DemoRows GatherDemos(const torch::Tensor& index) { return sampler_.Gather(index); }
   PosteriorStep UpdatePosterior(const torch::Tensor& index, double entropy_coef);
   PosteriorStep UpdatePosterior(const DemoRows& rows, double entropy_coef);
   double UpdateNoise(const torch::Tensor& index);
@@ -200,7 +119,7 @@ class Vild {
 
   std::vector<DemonstratorQuality> Quality() const;
   const VildConfig& config() const { return config_; }
-  const DemoTensors& demos() const { return demos_; }
+  const DemoTensors& demos() const { return sampler_.demos(); }
   RewardNet& reward_net() { return reward_net_; }
   Posterior& q_psi() { return q_psi_; }
   NoiseModel& noise_model() { return noise_; }
@@ -218,18 +137,19 @@ class Vild {
   torch::Tensor ErrorTerm(const torch::Tensor& u, const torch::Tensor& a, const torch::Tensor& c) const;  // (B', da)
 
   VildConfig config_;
-  DemoTensors demos_;
   int64_t obs_dim_, act_dim_, num_k_;
   int64_t total_env_steps_;
   bool on_policy_;
   bool laplace_;
   nn::Sharding sharding_;  // two halves with SAC (update_threads: on two threads), one piece on-policy
   at::Generator gen_;
-  Rng rng_;  // importance-sampling draws (scalar index arithmetic)
+  DemoSampler sampler_;  // uniform batches from gen_; importance sampling on its own stream
+  IsWeights is_weights_;
   RewardNet reward_net_{nullptr};
   Posterior q_psi_{nullptr};
   NoiseModel noise_{nullptr};
-  std::unique_ptr<torch::optim::Adam> reward_opt_, posterior_opt_, noise_opt_;
+  std::unique_ptr<DiscriminatorTrainer> disc_;
+  std::unique_ptr<torch::optim::Adam> posterior_opt_, noise_opt_;
   int64_t calls_ = 0;
 };
 

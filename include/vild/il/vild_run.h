@@ -1,11 +1,12 @@
 #pragma once
-// Wires VILD into an RL agent and the trainer: the reward hook runs the discriminator calls on each agent batch
-// (on-policy: reward_updates calls on the whole batch; SAC: one call on each replay mini-batch) and returns
-// r_phi; at every evaluation the demonstrators' estimated quality is ranked and written to the run directory.
+// VILD as a reward learner (rl/reward_learner.h): the discriminator calls on each agent batch (on-policy:
+// disc.updates calls on the whole batch; SAC: one call on each replay mini-batch), then r_phi as the reward; at
+// every evaluation the demonstrators' estimated quality is ranked and written to the run directory.
 
 #include <cmath>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -13,6 +14,7 @@
 #include "vild/data/dataset.h"
 #include "vild/il/vild.h"
 #include "vild/rl/agent.h"
+#include "vild/rl/reward_learner.h"
 #include "vild/rl/trainer.h"
 
 namespace vild::il {
@@ -28,33 +30,37 @@ QualityReport MakeQualityReport(const Vild& vild, const data::Dataset& demos, in
 std::string FormatQualityTable(const QualityReport& report, const data::Dataset& demos);
 std::string QualityJson(const QualityReport& report, const data::Dataset& demos);  // the JSON written each eval
 
-class VildHooks final : public rl::TrainerHooks {
+class VildLearner final : public rl::RewardLearner {
  public:
-  // Installs the reward hook and the execution noise on `agent`; writes into `out_dir` when not empty.
-  VildHooks(Vild& vild, rl::Agent& agent, const data::Dataset& demos, std::string out_dir);
+  // Writes the ranking into `out_dir` when not empty. `demos` must outlive the learner.
+  VildLearner(std::unique_ptr<Vild> vild, const data::Dataset& demos, std::string out_dir);
 
-  void BeforeIterate(int64_t steps) override { steps_ = steps; }
-  rl::Metrics AfterIterate() override;
+  const std::string& name() const override { return name_; }
+  double Pretrain() override { return vild_->PretrainPosterior(); }
+  double execution_noise() const override { return vild_->config().execution_noise; }
+  void Update(const rl::Experience& batch, const rl::LearnerContext& context) override;
+  torch::Tensor Reward(const rl::Experience& batch) override;
   std::vector<std::string> MetricKeys() const override;
+  rl::Metrics LastMetrics() const override;
   void OnEvaluate(int64_t steps) override;
+  void OnResume(int64_t steps) override;
   void Save(torch::serialize::OutputArchive& archive) const override;
   void Load(torch::serialize::InputArchive& archive) override;
-  void OnResume(int64_t steps) override;
 
+  Vild& vild() { return *vild_; }
+  const Vild& vild() const { return *vild_; }
   void set_report_callback(std::function<void(const QualityReport&)> cb) { report_cb_ = std::move(cb); }
   const QualityReport& last_report() const { return report_; }
   double discriminator_seconds() const { return disc_seconds_; }  // wall time in discriminator calls
 
  private:
-  Vild& vild_;
-  rl::Agent& agent_;
+  std::string name_ = "vild";
+  std::unique_ptr<Vild> vild_;
   const data::Dataset& demos_;
   std::string out_dir_;
-  int64_t steps_ = 0;
   VildMetrics last_;
   double rl_reward_min_ = 0.0;  // range of the reward handed to RL on the last batch (the reference log's [D] min/max)
   double rl_reward_max_ = 0.0;
-  bool updated_ = false;
   double disc_seconds_ = 0.0;
   int64_t logged_k_ = 0;  // per-k c columns in progress.csv (at most 20)
   std::vector<std::string> csv_keys_ = {"total_timesteps", "k", "name", "c_mean", "rank", "reward_share"};

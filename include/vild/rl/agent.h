@@ -1,9 +1,12 @@
 #pragma once
-// An RL algorithm bound to its training env: the seam the trainer (and later the IL trainer) drives.
-// TRPO/PPO iterate one batch (>= min_batch_steps, ending at an episode end); SAC iterates one env step.
+// An RL algorithm bound to its training env: the seam the trainer drives. An iteration is Collect (TRPO/PPO: one
+// batch of >= min_batch_steps ending at an episode end; SAC: one env step, plus a replay mini-batch when an update
+// is due), then, when an update is due, Learn on those transitions, whose rewards a reward learner
+// (rl/reward_learner.h) may have replaced in between.
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -12,14 +15,11 @@
 
 #include "vild/env/env.h"
 #include "vild/rl/ppo.h"
-#include "vild/rl/reward_fn.h"
+#include "vild/rl/reward_learner.h"
 #include "vild/rl/sac.h"
 #include "vild/rl/trpo.h"
 
 namespace vild::rl {
-
-// Ordered (key, value) pairs with SB3 key names, e.g. {"train/value_loss", 0.3}.
-using Metrics = std::vector<std::pair<std::string, double>>;
 
 struct IterationResult {
   int64_t steps = 0;                     // env steps taken in this iteration
@@ -28,20 +28,30 @@ struct IterationResult {
   std::vector<int64_t> episode_lengths;
 };
 
-class Agent {
+// What Collect did, and the transitions an update is due on (none: SAC before update_after).
+struct Collected {
+  int64_t steps = 0;                     // env steps taken
+  std::vector<double> episode_returns;   // true env returns of the episodes that ended
+  std::vector<int64_t> episode_lengths;
+  std::optional<Experience> experience;
+};
+
+class Agent : public PolicyDensity {
  public:
-  virtual ~Agent() = default;
+  ~Agent() override = default;
   virtual const std::string& algo() const = 0;
-  virtual IterationResult Iterate() = 0;
+  virtual Collected Collect() = 0;
+  // One update on the transitions of the last Collect, with `experience.rewards` as their rewards.
+  virtual Metrics Learn(const Experience& experience) = 0;
+  // Collect, then Learn on the env's rewards (plain RL).
+  IterationResult Iterate();
   // The train/* keys Iterate reports (fixed per algorithm: the progress.csv columns).
   virtual std::vector<std::string> MetricKeys() const = 0;
-  // The greedy (test) action for one observation, in the env's units (scaled from [-1, 1]).
+  // The greedy (test) action for one observation, in the units of the agent's env (scaled from [-1, 1]; an env
+  // wrapped in RescaleAction has [-1, 1] itself). A policy file's runner acts in the task's units.
   virtual void ActGreedy(const double* obs, double* env_action) = 0;
-  virtual void set_reward_fn(RewardFn fn) = 0;
   // The policy's entropy weight: the fixed coefficient (TRPO, PPO) or SAC's current alpha.
   virtual double entropy_coef() const = 0;
-  // Executes a + std N(0, I) while storing the pre-noise a (VILD's Sigma^{1/2}); 0 (default): a itself.
-  virtual void set_execution_noise(double stddev) = 0;
   // Everything to resume bit-identically: algorithm, training env and collector state.
   virtual void Save(torch::serialize::OutputArchive& archive) const = 0;
   virtual void Load(torch::serialize::InputArchive& archive) = 0;
@@ -94,7 +104,11 @@ struct EvalResult {
   std::vector<double> returns;
   std::vector<int64_t> lengths;  // steps per episode
   std::vector<bool> truncated;   // the episode ended at the time limit, not by the env's own termination
+  std::vector<double> context_means;  // per context (EvaluatePerContext), else empty
 };
 EvalResult EvaluateGreedy(const std::function<void(const double*, double*)>& act, Env& env, int episodes);
+// `episodes` greedy episodes for each context of the EpisodeContext inside `env` in turn (InfoGAIL's protocol):
+// mean_return is the mean over contexts, std_error the standard error of the context means.
+EvalResult EvaluatePerContext(const std::function<void(const double*, double*)>& act, Env& env, int episodes);
 
 }  // namespace vild::rl

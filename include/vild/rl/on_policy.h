@@ -11,7 +11,6 @@
 #include "vild/core/rng.h"
 #include "vild/env/env.h"
 #include "vild/nn/policies.h"
-#include "vild/rl/reward_fn.h"
 
 namespace vild::rl {
 
@@ -35,8 +34,6 @@ class OnPolicyCollector {
   OnPolicyCollector(Env& env, uint64_t seed);
   OnPolicyBatch Collect(nn::GaussianPolicyImpl& policy, int64_t min_steps, at::Generator& gen);
   int64_t total_steps() const { return total_steps_; }
-  // The env then sees (a + stddev N(0, I)) x bound; the batch keeps the pre-noise a.
-  void set_execution_noise(double stddev) { execution_noise_ = stddev; }
   double env_seconds() const { return env_seconds_; }  // wall time inside Env::Step (for the benchmarks)
   // The collector's own state (current observation, running return, step count); the env saves its own.
   void Save(torch::serialize::OutputArchive& archive) const;
@@ -49,8 +46,6 @@ class OnPolicyCollector {
   double episode_return_ = 0.0;
   int64_t total_steps_ = 0;
   double env_seconds_ = 0.0;
-  double execution_noise_ = 0.0;
-  Rng noise_rng_;
 };
 
 struct Advantages {

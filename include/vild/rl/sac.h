@@ -16,7 +16,6 @@
 #include "vild/env/env.h"
 #include "vild/nn/policies.h"
 #include "vild/rl/replay_buffer.h"
-#include "vild/rl/reward_fn.h"
 
 namespace vild::rl {
 
@@ -68,14 +67,14 @@ class Sac {
   void Observe(const double* obs, const double* action, double reward, const double* next_obs,
                bool terminated, bool truncated);
 
-  // One update on a fresh replay mini-batch once total_steps >= update_after; nothing before.
+  // Whether an update is due once `total_steps` env steps have been taken (>= update_after, replay not empty).
+  bool UpdateDue(int64_t total_steps) const { return total_steps >= config_.update_after && replay_.size() > 0; }
+  // One update on a fresh replay mini-batch when UpdateDue; nothing before.
   std::optional<SacMetrics> MaybeUpdate(int64_t total_steps);
-  // A replay mini-batch with the reward hook (if set) applied.
+  // A replay mini-batch (its rewards the stored env rewards).
   ReplayBatch SampleBatch();
   // One gradient step of the critic, then the actor, then alpha (rewards already final).
   SacMetrics Update(const ReplayBatch& batch);
-
-  void set_reward_fn(RewardFn reward_fn) { reward_fn_ = std::move(reward_fn); }
 
   // Everything needed to resume bit-identically: networks, targets, optimizers, log alpha, RNG states,
   // counters and the replay buffer.
@@ -120,7 +119,6 @@ class Sac {
   std::unique_ptr<torch::optim::Adam> alpha_opt_;
   double target_entropy_;
   ReplayBuffer replay_;
-  RewardFn reward_fn_;
   torch::Tensor obs_scratch_;  // (1, obs_dim) f32, reused by Act
   int64_t num_steps_ = 0;
   int64_t num_updates_ = 0;

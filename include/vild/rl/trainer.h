@@ -2,6 +2,8 @@
 // Drives an Agent for N env steps with the paper's evaluation protocol and SB3's outputs: progress.csv with
 // SB3 key names, monitor.csv per training episode, evaluations every `eval_every` steps (10 greedy episodes
 // on a separate env instance), atomic checkpoints that resume bit-identically, and the best model by eval.
+// An eval env with an EpisodeContext (env/wrappers.h) is evaluated per context: eval_episodes for each, the mean
+// over contexts as eval/mean_reward and each context's mean as eval/context_<c> (InfoGAIL's protocol).
 
 #include <cstdint>
 #include <deque>
@@ -14,6 +16,7 @@
 #include <vector>
 
 #include "vild/rl/agent.h"
+#include "vild/rl/reward_learner.h"
 
 namespace vild::rl {
 
@@ -39,22 +42,6 @@ struct ProgressInfo {
   bool has_eval = false;
 };
 
-// Extra state a run drives alongside the agent (imitation learning's reward model): called around every
-// iteration and evaluation, and saved inside the trainer's checkpoint.
-class TrainerHooks {
- public:
-  virtual ~TrainerHooks() = default;
-  virtual void BeforeIterate(int64_t steps) { (void)steps; }
-  virtual Metrics AfterIterate() { return {}; }                   // extra columns of the training row
-  virtual std::vector<std::string> MetricKeys() const { return {}; }  // their keys, fixed per run
-  // At each evaluation point, on the training thread, before the evaluation's result is known.
-  virtual void OnEvaluate(int64_t steps) { (void)steps; }
-  virtual void Save(torch::serialize::OutputArchive& archive) const { (void)archive; }
-  virtual void Load(torch::serialize::InputArchive& archive) { (void)archive; }
-  // After a resume has loaded the checkpoint taken at `steps`: drop what was logged after it.
-  virtual void OnResume(int64_t steps) { (void)steps; }
-};
-
 // Keeps the header lines of a CSV file and the rows whose first column (total steps) is <= steps.
 void TruncateCsvAfter(const std::string& path, int64_t steps, int header_lines);
 
@@ -71,8 +58,9 @@ class Trainer {
   // Trains until total_steps; resumes from `out_dir/checkpoint.pt` when `resume` is true.
   void Run(bool resume = false);
   void set_progress_callback(std::function<void(const ProgressInfo&)> cb) { progress_ = std::move(cb); }
-  // Not owned; set before Run. Its MetricKeys become progress.csv columns.
-  void set_hooks(TrainerHooks* hooks);
+  // Not owned; set before Run. The trainer updates it on every batch an agent update is due on and hands the
+  // agent its reward instead of the env's; its MetricKeys become progress.csv columns.
+  void set_reward_learner(RewardLearner* learner);
 
   Agent& agent() { return *agent_; }
   int64_t steps() const { return steps_; }
@@ -102,7 +90,7 @@ class Trainer {
   std::unique_ptr<Agent> agent_;
   std::unique_ptr<Env> eval_env_;
   std::function<void(const ProgressInfo&)> progress_;
-  TrainerHooks* hooks_ = nullptr;
+  RewardLearner* learner_ = nullptr;
   int64_t steps_ = 0;
   int64_t iterations_ = 0;
   int64_t episodes_ = 0;
@@ -114,7 +102,8 @@ class Trainer {
   std::deque<double> recent_lengths_;
   std::vector<std::pair<int64_t, double>> evals_;
   Metrics last_eval_;
-  // The latest update's train/* columns and the hooks' columns: every row repeats them, so the checkpoint keeps
+  int eval_contexts_ = 0;  // the eval env's contexts (0: none)
+  // The latest update's train/* columns and the reward learner's columns: every row repeats them, so the checkpoint keeps
   // them too (a resumed run's first row then equals a straight run's).
   Metrics last_train_, last_hooks_;
   std::vector<std::string> csv_keys_;
