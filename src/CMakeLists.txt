@@ -56,6 +56,7 @@ add_library(vild_learn
   il/vild_run.cc
   il/method.cc
   il/adversarial.cc
+  il/offline.cc
   il/run.cc
   nn/mlp.cc
   nn/policies.cc

@@ -39,6 +39,32 @@ std::string InitPolicyArg(const std::string& init_policy, const std::string& res
   return fs::absolute(init_policy).string();
 }
 
+void AddRunOptions(CLI::App& cmd, RunArgs& a, const std::string& config_help, const std::string& init_help) {
+  cmd.add_option("--env", a.env, "Env id (see `vild envs`)");
+  cmd.add_option("--steps", a.steps, "Env steps (default: the config's)");
+  cmd.add_option("--seed", a.seed, "Seed of everything")->capture_default_str();
+  cmd.add_option("--out", a.out, "Run directory");
+  cmd.add_option("--config", a.config, config_help);
+  cmd.add_option("--set", a.overrides, "Override a config key: --set max_kl=0.02, --set disc.gp_lambda=5 (repeatable)");
+  cmd.add_option("--resume", a.resume, "Continue the run in this directory from its checkpoint");
+  cmd.add_option("--init-policy", a.init_policy, init_help);
+  cmd.add_option("--threads", a.threads, "LibTorch intra-op threads")->capture_default_str();
+}
+
+il::RunRequest ToRunRequest(const RunArgs& args) {
+  il::RunRequest req;
+  req.env = args.env;
+  req.seed = args.seed;
+  req.out = args.out;
+  req.config = args.config;
+  req.config_dir = VILD_CONFIG_DIR;
+  req.overrides = args.overrides;
+  if (args.steps > 0) req.overrides.push_back("steps=" + std::to_string(args.steps));
+  req.resume = args.resume;
+  req.init_policy = InitPolicyArg(args.init_policy, args.resume);
+  return req;
+}
+
 std::string RuntimeLabel() {
   const std::string core = BlasCore();
   return "BLAS " + (core.empty() ? std::string("not OpenBLAS") : "OpenBLAS " + core) + ", malloc " + Allocator();

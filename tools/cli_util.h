@@ -1,11 +1,15 @@
 #pragma once
 // Helpers shared by the CLI's training commands.
 
+#include <cstdint>
 #include <functional>
 #include <string>
 #include <vector>
 
+#include <CLI/CLI.hpp>
+
 #include "vild/config/rl_config.h"
+#include "vild/il/run.h"
 #include "vild/core/files.h"
 #include "vild/rl/agent.h"
 #include "vild/rl/sac.h"
@@ -19,6 +23,22 @@ double Median(std::vector<double> v);
 std::function<void(const rl::ProgressInfo&)> MakeReporter();
 // Fills each replay with the same `steps` uniform-random transitions of `env` (the benchmarks' warm data).
 void FillReplaysWithRandomTransitions(Env& env, uint64_t seed, int steps, const std::vector<rl::Sac*>& sacs);
+// The options `vild rl` and `vild train` share.
+struct RunArgs {
+  std::string env;
+  int64_t steps = 0;  // 0: the config's
+  uint64_t seed = 0;
+  std::string out;
+  std::string config;
+  std::vector<std::string> overrides;
+  std::string resume;
+  std::string init_policy;
+  int threads = 1;
+};
+// Registers RunArgs' options on `cmd`; `config_help` and `init_help` describe --config and --init-policy.
+void AddRunOptions(CLI::App& cmd, RunArgs& args, const std::string& config_help, const std::string& init_help);
+// The run request of those options (--steps as a `steps=` override after the --set ones).
+il::RunRequest ToRunRequest(const RunArgs& args);
 // --init-policy as an absolute path for config.yaml ("" when not given); throws when combined with --resume.
 std::string InitPolicyArg(const std::string& init_policy, const std::string& resume);
 // The BLAS kernels and malloc in use, for benchmark headers: "BLAS OpenBLAS SkylakeX, malloc tcmalloc".

@@ -9,6 +9,7 @@ void AddEnvsCommand(CLI::App& app);
 void AddDemoCommand(CLI::App& app);
 void AddBenchCommand(CLI::App& app);
 void AddBenchVildCommand(CLI::App& bench);  // `vild bench vild`, under `bench`
+void AddBenchMethodsCommand(CLI::App& bench);  // `vild bench methods`, under `bench`
 void AddRlCommands(CLI::App& app);
 // `vild data info` and `vild data import`, in the `data` group.
 void AddDataCommands(CLI::App& app);

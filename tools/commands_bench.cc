@@ -304,6 +304,7 @@ void AddBenchCommand(CLI::App& app) {
   rl->add_option("--seed", rargs->seed, "Seed")->capture_default_str();
   rl->callback([rargs] { RunBenchRl(*rargs); });
   AddBenchVildCommand(*bench);
+  AddBenchMethodsCommand(*bench);
 }
 
 }  // namespace vild::cli

@@ -17,6 +17,7 @@
 #include "commands.h"
 #include "vild/core/runtime.h"
 #include "vild/env/registry.h"
+#include "vild/il/method.h"
 #include "vild/il/vild.h"
 #include "vild/nn/mlp.h"
 #include "vild/nn/optim.h"
@@ -293,7 +294,72 @@ void RunBenchVild(const BenchVildArgs& args) {
   BenchVildSacStep(args);
 }
 
+// `vild bench methods`: each online method's reward-learner work per TRPO iteration on HalfCheetah's shapes (a
+// 1000-row agent batch, K = 10 x 1000 demonstrations): Update (disc.updates = 5 calls; VILD early with 10
+// (q_psi, omega) steps per call, late with 1) plus the reward of the batch. The methods interleaved, medians.
+void RunBenchMethods(const BenchVildArgs& args) {
+  torch::set_num_threads(args.threads);
+  std::printf("vild bench methods: %d LibTorch thread(s), medians of %d rounds, %s\n", args.threads, args.rounds,
+              RuntimeLabel().c_str());
+  const data::Dataset demos = SyntheticDemos(17, 6, 10, 1000, args.seed);
+  struct Entry {
+    std::string label;
+    int64_t env_steps;
+    config::RlRunConfig config;
+    std::unique_ptr<rl::RewardLearner> learner;
+    torch::Tensor obs;
+    std::vector<double> ms;
+  };
+  std::vector<Entry> entries;
+  const torch::Tensor obs = torch::randn({1000, 17}), act = torch::randn({1000, 6});
+  for (const std::string& name : il::MethodNames()) {
+    const il::Method& m = il::FindMethod(name);
+    if (m.offline) continue;
+    const std::string yaml = std::string(VILD_CONFIG_DIR) + "/" + name + ".yaml";
+    for (const int64_t steps : name == "vild" ? std::vector<int64_t>{0, 5000000} : std::vector<int64_t>{0}) {
+      Entry e;
+      e.label = name == "vild" ? (steps == 0 ? "vild (10 q steps/call)" : "vild (1 q step/call)") : name;
+      e.env_steps = steps;
+      e.config = config::LoadMethodConfig(name, yaml, VILD_CONFIG_DIR, "HalfCheetah-v2", "trpo");
+      e.config.seed = args.seed;
+      if (e.config.disc.activation == "auto") e.config.disc.activation = "tanh";
+      const int k = m.contexts ? m.contexts(e.config) : 0;
+      e.obs = k > 0 ? torch::cat({obs, torch::one_hot(torch::randint(0, k, {1000}, torch::kLong), k).to(torch::kFloat32)}, 1)
+                    : obs;
+      entries.push_back(std::move(e));
+    }
+  }
+  for (Entry& e : entries) {  // after the moves: the learners keep references to their entry's config
+    e.learner = il::FindMethod(e.config.il).learner(il::MethodSetup{e.config, demos, GetEnvSpec("HalfCheetah-v2"), ""});
+  }
+  // AIRL asks the policy for log pi: a fresh TRPO agent's.
+  auto agent = rl::MakeAgent("trpo", MakeEnv("HalfCheetah-v2"), rl::AgentConfigs{}, args.seed);
+  for (int round = 0; round < args.rounds + 1; ++round) {  // round 0 warms up
+    for (Entry& e : entries) {
+      const rl::Experience batch{e.obs, act, e.obs, torch::zeros({1000}), false};
+      const auto t0 = Clock::now();
+      e.learner->Update(batch, rl::LearnerContext{e.env_steps, 1e-4, agent.get()});
+      e.learner->Reward(batch);
+      if (round > 0) e.ms.push_back(Ms(t0, Clock::now()));
+    }
+  }
+  for (const Entry& e : entries) {
+    std::printf("  %-24s %8.2f ms per TRPO iteration (Update with %d calls + Reward)\n", e.label.c_str(), Median(e.ms),
+                e.config.disc.updates);
+  }
+}
+
 }  // namespace
+
+void AddBenchMethodsCommand(CLI::App& bench) {
+  auto* cmd = bench.add_subcommand("methods", "Each online imitation method's update time per TRPO iteration on "
+                                              "HalfCheetah's shapes (VILD, GAIL, AIRL, ...)");
+  auto args = std::make_shared<BenchVildArgs>();
+  cmd->add_option("--rounds", args->rounds, "Interleaved rounds (medians reported)")->capture_default_str();
+  cmd->add_option("--threads", args->threads, "LibTorch intra-op threads")->capture_default_str();
+  cmd->add_option("--seed", args->seed, "Seed")->capture_default_str();
+  cmd->callback([args] { RunBenchMethods(*args); });
+}
 
 void AddBenchVildCommand(CLI::App& bench) {
   auto* cmd = bench.add_subcommand(

@@ -25,32 +25,14 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct RlArgs {
+struct RlArgs : RunArgs {
   std::string algo = "trpo";
-  std::string env;
-  int64_t steps = 0;  // 0: the config's
-  uint64_t seed = 0;
-  std::string out;
-  std::string config;
-  std::vector<std::string> overrides;
-  std::string resume;
-  std::string init_policy;
-  int threads = 1;
 };
 
 void RunRl(const RlArgs& args) {
   torch::set_num_threads(args.threads);
-  il::RunRequest req;
+  il::RunRequest req = ToRunRequest(args);
   req.rl = args.algo;
-  req.env = args.env;
-  req.seed = args.seed;
-  req.out = args.out;
-  req.config = args.config;
-  req.config_dir = VILD_CONFIG_DIR;
-  req.overrides = args.overrides;
-  if (args.steps > 0) req.overrides.push_back("steps=" + std::to_string(args.steps));
-  req.resume = args.resume;
-  req.init_policy = InitPolicyArg(args.init_policy, args.resume);
   std::unique_ptr<il::Run> run = il::SetUpRun(req);
   const config::RlRunConfig& cfg = run->config();
   if (!run->resumed() && !cfg.init_policy.empty()) std::printf("policy warm-started from %s\n", cfg.init_policy.c_str());
@@ -102,16 +84,8 @@ void AddRlCommands(CLI::App& app) {
   auto* rl = app.add_subcommand("rl", "Train an RL agent (TRPO, PPO, SAC) on the true env reward");
   auto a = std::make_shared<RlArgs>();
   rl->add_option("--algo", a->algo, "trpo | ppo | sac")->capture_default_str();
-  rl->add_option("--env", a->env, "Env id (see `vild envs`)");
-  rl->add_option("--steps", a->steps, "Env steps (default: the config's)");
-  rl->add_option("--seed", a->seed, "Seed of everything")->capture_default_str();
-  rl->add_option("--out", a->out, "Run directory");
-  rl->add_option("--config", a->config, "YAML hyper-parameter file (default: configs/<algo>.yaml)");
-  rl->add_option("--set", a->overrides, "Override a config key: --set max_kl=0.02 (repeatable)");
-  rl->add_option("--resume", a->resume, "Continue the run in this directory from its checkpoint");
-  rl->add_option("--init-policy", a->init_policy,
-                 "Warm-start the policy from this policy file (same algo family and architecture)");
-  rl->add_option("--threads", a->threads, "LibTorch intra-op threads")->capture_default_str();
+  AddRunOptions(*rl, *a, "YAML hyper-parameter file (default: configs/<algo>.yaml)",
+                "Warm-start the policy from this policy file (same algo family and architecture)");
   rl->callback([a] { RunRl(*a); });
 
   auto* ev = app.add_subcommand("eval", "Evaluate a saved policy with greedy actions");

@@ -43,6 +43,9 @@ struct RunScore {
   double final_eval = NAN;
   double best_eval = NAN;
   std::optional<double> spearman_noise, spearman_return;
+  // InfoGAIL (per-context evaluations, eval/context_<c>): the context with the best last-N mean, chosen per run.
+  std::optional<double> best_context_mean;
+  int best_context = -1;
   std::vector<double> at_means;  // mean evaluation near each --at point (NaN: none there)
 };
 
@@ -123,10 +126,13 @@ RunScore ScoreRun(const std::string& dir, const ScoreArgs& args) {
   if (!std::getline(in, line)) throw std::invalid_argument(path + ": empty file");
   const std::vector<std::string> header = SplitCsvLine(line);
   int steps_col = -1, eval_col = -1;
+  std::vector<size_t> context_cols;  // eval/context_0, eval/context_1, ... in context order
   for (size_t i = 0; i < header.size(); ++i) {
     if (header[i] == "time/total_timesteps") steps_col = static_cast<int>(i);
     if (header[i] == "eval/mean_reward") eval_col = static_cast<int>(i);
+    if (header[i] == "eval/context_" + std::to_string(context_cols.size())) context_cols.push_back(i);
   }
+  std::vector<std::vector<std::pair<int64_t, double>>> context_evals(context_cols.size());
   if (steps_col < 0 || eval_col < 0) {
     throw std::invalid_argument(path + ": header lacks time/total_timesteps or eval/mean_reward");
   }
@@ -142,6 +148,11 @@ RunScore ScoreRun(const std::string& dir, const ScoreArgs& args) {
       if (static_cast<int>(f.size()) > steps_col) r.steps = std::stoll(f[static_cast<size_t>(steps_col)]);
       if (static_cast<int>(f.size()) > eval_col && !f[static_cast<size_t>(eval_col)].empty()) {
         evals.emplace_back(r.steps, std::stod(f[static_cast<size_t>(eval_col)]));
+        for (size_t c = 0; c < context_cols.size(); ++c) {
+          if (f.size() > context_cols[c] && !f[context_cols[c]].empty()) {
+            context_evals[c].emplace_back(r.steps, std::stod(f[context_cols[c]]));
+          }
+        }
       }
     } catch (const std::exception&) {
       throw std::invalid_argument(path + ": line " + std::to_string(row) + ": not a number in time/total_timesteps "
@@ -149,6 +160,13 @@ RunScore ScoreRun(const std::string& dir, const ScoreArgs& args) {
     }
   }
   Summarise(evals, args, &r);
+  for (size_t c = 0; c < context_evals.size(); ++c) {
+    const double m = MeanOfLast(context_evals[c], static_cast<size_t>(args.last), nullptr);
+    if (!std::isnan(m) && (!r.best_context_mean || m > *r.best_context_mean)) {
+      r.best_context_mean = m;
+      r.best_context = static_cast<int>(c);
+    }
+  }
   std::ifstream quality(dir + "/demonstrator_quality.json");
   if (quality) {
     const nlohmann::json j = nlohmann::json::parse(quality, nullptr, /*allow_exceptions=*/false);
@@ -173,6 +191,26 @@ std::string Fmt(const std::optional<double>& x) { return x ? Fmt(*x, "%.2f") : "
 nlohmann::json Nullable(double x) { return std::isnan(x) ? nlohmann::json(nullptr) : nlohmann::json(x); }
 nlohmann::json Nullable(const std::optional<double>& x) { return x ? nlohmann::json(*x) : nlohmann::json(nullptr); }
 
+// Mean and standard error (sample standard deviation, n - 1; NaN for one value) of the defined values.
+struct MeanSe {
+  double mean = NAN, se = NAN;
+  size_t n = 0;
+};
+MeanSe MeanAndSe(const std::vector<double>& values) {
+  MeanSe out;
+  double sum = 0.0, sq = 0.0;
+  for (double v : values) {
+    if (!std::isnan(v)) sum += v, ++out.n;
+  }
+  if (out.n == 0) return out;
+  out.mean = sum / static_cast<double>(out.n);
+  for (double v : values) {
+    if (!std::isnan(v)) sq += (v - out.mean) * (v - out.mean);
+  }
+  if (out.n > 1) out.se = std::sqrt(sq / static_cast<double>(out.n - 1)) / std::sqrt(static_cast<double>(out.n));
+  return out;
+}
+
 void RunScoreCommand(const ScoreArgs& args) {
   if (args.last < 1) throw std::invalid_argument("--last must be >= 1, got " + std::to_string(args.last));
   if (args.window < 0) throw std::invalid_argument("--window must be >= 0, got " + Fmt(args.window, "%g"));
@@ -181,19 +219,14 @@ void RunScoreCommand(const ScoreArgs& args) {
     const bool log_file = std::filesystem::is_regular_file(run);
     scores.push_back(log_file ? ScoreReferenceLog(run, args) : ScoreRun(run, args));
   }
-  double sum = 0.0, sq = 0.0;
-  size_t n = 0;
+  std::vector<double> lasts, bests;
   for (const RunScore& s : scores) {
-    if (std::isnan(s.last_mean)) continue;
-    sum += s.last_mean;
-    ++n;
+    lasts.push_back(s.last_mean);
+    bests.push_back(s.best_context_mean.value_or(NAN));
   }
-  const double mean = n ? sum / static_cast<double>(n) : NAN;
-  for (const RunScore& s : scores) {
-    if (!std::isnan(s.last_mean)) sq += (s.last_mean - mean) * (s.last_mean - mean);
-  }
-  // Standard error with the sample standard deviation (n - 1): NaN for a single run.
-  const double se = n > 1 ? std::sqrt(sq / static_cast<double>(n - 1)) / std::sqrt(static_cast<double>(n)) : NAN;
+  const MeanSe overall = MeanAndSe(lasts), best_context = MeanAndSe(bests);
+  const double mean = overall.mean, se = overall.se;
+  const size_t n = overall.n;
   if (args.json) {
     nlohmann::json j;
     j["last"] = args.last;
@@ -208,6 +241,10 @@ void RunScoreCommand(const ScoreArgs& args) {
       r["best"] = Nullable(s.best_eval);
       r["spearman_noise"] = Nullable(s.spearman_noise);
       r["spearman_return"] = Nullable(s.spearman_return);
+      if (s.best_context_mean) {
+        r["best_context"] = s.best_context;
+        r["best_context_last_mean"] = *s.best_context_mean;
+      }
       if (!args.at.empty()) {
         r["at"] = nlohmann::json::array();
         for (size_t i = 0; i < args.at.size(); ++i) {
@@ -218,6 +255,10 @@ void RunScoreCommand(const ScoreArgs& args) {
     }
     j["score_mean"] = Nullable(mean);
     j["score_standard_error"] = Nullable(se);
+    if (best_context.n > 0) {
+      j["best_context_score_mean"] = Nullable(best_context.mean);
+      j["best_context_score_standard_error"] = Nullable(best_context.se);
+    }
     std::printf("%s\n", j.dump(2).c_str());
     return;
   }
@@ -237,6 +278,10 @@ void RunScoreCommand(const ScoreArgs& args) {
   }
   std::printf("score (mean of each run's last %d evaluations; mean ± standard error over %zu runs): %s ± %s\n",
               args.last, n, Fmt(mean).c_str(), Fmt(se).c_str());
+  if (best_context.n > 0) {  // InfoGAIL: the line above is the mean over contexts
+    std::printf("best context (per run the context with the best last-%d mean; over %zu runs): %s ± %s\n", args.last,
+                best_context.n, Fmt(best_context.mean).c_str(), Fmt(best_context.se).c_str());
+  }
 }
 
 }  // namespace

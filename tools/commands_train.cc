@@ -29,37 +29,19 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct TrainArgs {
+struct TrainArgs : RunArgs {
   std::string algo = "vild";
   std::string rl;  // "": the config's
-  std::string env;
   std::string demos;
-  int64_t steps = 0;
-  uint64_t seed = 0;
-  std::string out;
-  std::string config;
-  std::vector<std::string> overrides;
-  std::string resume;
-  std::string init_policy;
-  int threads = 1;
   bool quiet_ranking = false;
 };
 
 void RunTrain(const TrainArgs& args) {
   torch::set_num_threads(args.threads);
-  il::RunRequest req;
+  il::RunRequest req = ToRunRequest(args);
   req.method = args.resume.empty() ? args.algo : "";
   req.rl = args.rl;
-  req.env = args.env;
   req.demos = args.demos;
-  req.seed = args.seed;
-  req.out = args.out;
-  req.config = args.config;
-  req.config_dir = VILD_CONFIG_DIR;
-  req.overrides = args.overrides;
-  if (args.steps > 0) req.overrides.push_back("steps=" + std::to_string(args.steps));
-  req.resume = args.resume;
-  req.init_policy = InitPolicyArg(args.init_policy, args.resume);
   if (req.resume.empty() && req.method.empty()) throw std::invalid_argument("--algo is required");
   std::unique_ptr<il::Run> run = il::SetUpRun(req);
   const config::RlRunConfig& cfg = run->config();
@@ -69,17 +51,19 @@ void RunTrain(const TrainArgs& args) {
   rl::Trainer& trainer = run->trainer();
   trainer.set_progress_callback(MakeReporter());
   auto* vild = dynamic_cast<il::VildLearner*>(run->learner());
+  // A method that ranks the demonstrators (VILD, BC-D): its learner or, offline, its agent.
+  const il::DemonstratorRanking* ranking = vild != nullptr ? vild : dynamic_cast<il::DemonstratorRanking*>(&trainer.agent());
   const bool quiet = args.quiet_ranking;
   if (vild != nullptr) {
     vild->set_report_callback([quiet](const il::QualityReport& r) {
       if (quiet) return;
       std::vector<int64_t> order(r.quality.size());
       for (const auto& q : r.quality) order[static_cast<size_t>(q.rank - 1)] = q.k;
-      std::string ranking;
-      for (int64_t k : order) ranking += " " + std::to_string(k);
+      std::string order_text;
+      for (int64_t k : order) order_text += " " + std::to_string(k);
       char sp[64] = "";
       if (!std::isnan(r.spearman_noise)) std::snprintf(sp, sizeof(sp), "  Spearman vs noise %.2f", r.spearman_noise);
-      std::printf("  demonstrators best->worst:%s%s\n", ranking.c_str(), sp);
+      std::printf("  demonstrators best->worst:%s%s\n", order_text.c_str(), sp);
     });
   }
   const data::Dataset& demos = run->demos();
@@ -99,14 +83,14 @@ void RunTrain(const TrainArgs& args) {
   trainer.Run(run->resumed());
 
   nlohmann::json j;
-  if (vild != nullptr) {
-    const il::QualityReport report = il::MakeQualityReport(vild->vild(), demos, trainer.steps());
+  if (ranking != nullptr) {
+    const il::QualityReport report = il::MakeQualityReport(ranking->Quality(), demos, trainer.steps());
     WriteTextAtomically(out + "/demonstrator_quality.json", il::QualityJson(report, demos));
     std::printf("\nEstimated demonstrator quality (smaller c_k = better):\n%s",
                 il::FormatQualityTable(report, demos).c_str());
-    j["discriminator_seconds"] = vild->discriminator_seconds();
     j["demonstrator_quality"] = nlohmann::json::parse(il::QualityJson(report, demos));
   }
+  if (vild != nullptr) j["discriminator_seconds"] = vild->discriminator_seconds();
   const auto& evals = trainer.eval_history();
   size_t n = 0;
   const double last100 = MeanOfLast(evals, 100, &n);
@@ -138,7 +122,7 @@ void RunTrain(const TrainArgs& args) {
   WriteTextAtomically(out + "/report.json", j.dump(2) + "\n");
   std::printf("wrote %s/{config.yaml, progress.csv, monitor.csv,%s report.json, checkpoint.pt, policy.pt, "
               "best_model.pt}\n",
-              out.c_str(), vild != nullptr ? " demonstrator_quality.{csv,json}," : "");
+              out.c_str(), ranking != nullptr ? " demonstrator_quality.{csv,json}," : "");
 }
 
 }  // namespace
@@ -150,19 +134,11 @@ void AddTrainCommand(CLI::App& app) {
   std::string methods;
   for (const std::string& m : il::MethodNames()) methods += (methods.empty() ? "" : " | ") + m;
   train->add_option("--algo", a->algo, "Imitation method: " + methods)->capture_default_str();
-  train->add_option("--rl", a->rl, "RL inner loop: trpo | ppo | sac (default: configs/vild.yaml for the env)");
-  train->add_option("--env", a->env, "Env id (see `vild envs`)");
+  train->add_option("--rl", a->rl, "RL inner loop: trpo | ppo | sac (default: configs/<algo>.yaml for the env)");
   train->add_option("--demos", a->demos, "Dataset file (native HDF5; `vild data import` converts others)");
-  train->add_option("--steps", a->steps, "Env steps (default: the config's)");
-  train->add_option("--seed", a->seed, "Seed of everything")->capture_default_str();
-  train->add_option("--out", a->out, "Run directory");
-  train->add_option("--config", a->config, "VILD YAML file (default: configs/vild.yaml)");
-  train->add_option("--set", a->overrides, "Override a key: --set vild.q_steps=5, --set max_kl=0.02 (repeatable)");
-  train->add_option("--resume", a->resume, "Continue the run in this directory from its checkpoint");
-  train->add_option("--init-policy", a->init_policy,
-                    "Warm-start the RL policy from this policy file (a `vild rl` or `vild train` policy.pt of the "
-                    "same RL algo and architecture)");
-  train->add_option("--threads", a->threads, "LibTorch intra-op threads")->capture_default_str();
+  AddRunOptions(*train, *a, "Method YAML file (default: configs/<algo>.yaml)",
+                "Warm-start the RL policy from this policy file (a `vild rl` or `vild train` policy.pt of the same RL "
+                "algo and architecture)");
   train->add_flag("--quiet-ranking", a->quiet_ranking, "Do not print the ranking at each evaluation");
   train->callback([a] { RunTrain(*a); });
 }

@@ -21,6 +21,17 @@ std::shared_ptr<RewardNetImpl> MakeRewardNet(const MethodSetup& setup) {
   return net;
 }
 
+Method PlainAdversarialMethod(const std::string& name, const std::string& summary, const std::string& loss) {
+  Method m;
+  m.name = name;
+  m.summary = summary;
+  m.defaults = [loss](config::RlRunConfig& c) { c.disc.loss = loss; };
+  m.learner = [name](const MethodSetup& s) -> std::unique_ptr<rl::RewardLearner> {
+    return std::make_unique<AdversarialLearner>(name, s, MakeRewardNet(s), DiscriminatorRule::FromConfig(s.config.disc));
+  };
+  return m;
+}
+
 AdversarialLearner::AdversarialLearner(std::string name, const MethodSetup& setup,
                                        std::shared_ptr<DiscriminatorNet> net, DiscriminatorRule rule)
     : name_(std::move(name)),

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numeric>
 
 #include "vild/nn/optim.h"
 #include "vild/nn/policies.h"
@@ -92,6 +93,25 @@ NoiseModelImpl::NoiseModelImpl(int64_t num_demonstrators, int64_t act_dim, doubl
 
 torch::Tensor NoiseModelImpl::C(const torch::Tensor& k) const {
   return torch::exp(log_c.index_select(0, k)) + kCFloor;  // (B, da)
+}
+
+std::vector<DemonstratorQuality> QualityOf(const NoiseModelImpl& noise, const std::vector<double>& shares) {
+  torch::NoGradGuard no_grad;
+  const torch::Tensor c = torch::exp(noise.log_c.detach()).to(torch::kFloat64).contiguous();  // (K, da)
+  const int64_t num_k = c.size(0), act_dim = c.size(1);
+  std::vector<DemonstratorQuality> q(static_cast<size_t>(num_k));
+  for (int64_t k = 0; k < num_k; ++k) {
+    auto& d = q[static_cast<size_t>(k)];
+    d.k = k;
+    d.c.assign(c[k].data_ptr<double>(), c[k].data_ptr<double>() + act_dim);
+    d.c_mean = std::accumulate(d.c.begin(), d.c.end(), 0.0) / static_cast<double>(act_dim);
+  }
+  std::vector<size_t> order(q.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return q[a].c_mean < q[b].c_mean; });
+  for (size_t r = 0; r < order.size(); ++r) q[order[r]].rank = static_cast<int>(r + 1);
+  for (size_t k = 0; k < q.size() && k < shares.size(); ++k) q[k].reward_share = shares[k];
+  return q;
 }
 
 double PretrainPosteriorMean(PosteriorImpl& q, const torch::Tensor& obs, const torch::Tensor& u,

@@ -96,10 +96,6 @@ class RunImpl final : public Run {
   bool resumed() const override { return resumed_; }
   double Pretrain() override { return resumed_ || !learner_ ? NAN : learner_->Pretrain(); }
   rl::RewardLearner* learner() override { return learner_.get(); }
-  const rl::RewardLearner& learner_ref() const override {
-    if (!learner_) throw std::logic_error("this run has no reward learner");
-    return *learner_;
-  }
   const data::Dataset& demos() const override { return demos_; }
 
  private:

@@ -298,24 +298,7 @@ torch::Tensor Vild::SamplePosterior(const torch::Tensor& obs, const torch::Tenso
   return a;
 }
 
-std::vector<DemonstratorQuality> Vild::Quality() const {
-  torch::NoGradGuard no_grad;
-  const torch::Tensor c = torch::exp(noise_->log_c.detach()).to(torch::kFloat64).contiguous();  // (K, da)
-  std::vector<DemonstratorQuality> q(static_cast<size_t>(num_k_));
-  for (int64_t k = 0; k < num_k_; ++k) {
-    auto& d = q[static_cast<size_t>(k)];
-    d.k = k;
-    d.c.assign(c[k].data_ptr<double>(), c[k].data_ptr<double>() + act_dim_);
-    d.c_mean = std::accumulate(d.c.begin(), d.c.end(), 0.0) / static_cast<double>(act_dim_);
-  }
-  std::vector<size_t> order(q.size());
-  std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return q[a].c_mean < q[b].c_mean; });
-  for (size_t r = 0; r < order.size(); ++r) q[order[r]].rank = static_cast<int>(r + 1);
-  const std::vector<double> share = RewardShares();
-  for (size_t k = 0; k < q.size(); ++k) q[k].reward_share = share[k];
-  return q;
-}
+std::vector<DemonstratorQuality> Vild::Quality() const { return QualityOf(*noise_, RewardShares()); }
 
 void Vild::Save(torch::serialize::OutputArchive& archive) const {
   rl::internal::WriteSub(archive, "reward_net", *reward_net_);

@@ -17,9 +17,13 @@
 namespace vild::il {
 
 QualityReport MakeQualityReport(const Vild& vild, const data::Dataset& demos, int64_t steps) {
+  return MakeQualityReport(vild.Quality(), demos, steps);
+}
+
+QualityReport MakeQualityReport(std::vector<DemonstratorQuality> quality, const data::Dataset& demos, int64_t steps) {
   QualityReport r;
   r.steps = steps;
-  r.quality = vild.Quality();
+  r.quality = std::move(quality);
   std::vector<double> c, noise, ret;
   bool all_noise = true, all_return = true;
   for (const auto& q : r.quality) {
@@ -89,7 +93,7 @@ std::string QualityJson(const QualityReport& report, const data::Dataset& demos)
 }
 
 VildLearner::VildLearner(std::unique_ptr<Vild> vild, const data::Dataset& demos, std::string out_dir)
-    : vild_(std::move(vild)), demos_(demos), out_dir_(std::move(out_dir)) {
+    : vild_(std::move(vild)), demos_(demos), log_(std::move(out_dir), demos) {
   logged_k_ = std::min<int64_t>(20, vild_->demos().num_demonstrators());
 }
 
@@ -134,8 +138,16 @@ rl::Metrics VildLearner::LastMetrics() const {
 
 void VildLearner::OnEvaluate(int64_t steps) {
   report_ = MakeQualityReport(*vild_, demos_, steps);
+  log_.Write(report_);
+  if (report_cb_) report_cb_(report_);
+}
+
+void VildLearner::OnResume(int64_t steps) { log_.OnResume(steps); }
+
+void QualityLog::Write(const QualityReport& report) {
+  const int64_t steps = report.steps;
   if (!out_dir_.empty()) {
-    WriteTextAtomically(out_dir_ + "/demonstrator_quality.json", QualityJson(report_, demos_));
+    WriteTextAtomically(out_dir_ + "/demonstrator_quality.json", QualityJson(report, demos_));
     const std::string csv = out_dir_ + "/demonstrator_quality.csv";
     const bool fresh = !std::filesystem::exists(csv);
     std::ofstream out(csv, std::ios::app);
@@ -143,7 +155,7 @@ void VildLearner::OnEvaluate(int64_t steps) {
       for (size_t i = 0; i < csv_keys_.size(); ++i) out << (i ? "," : "") << csv_keys_[i];
       out << "\n";
     }
-    for (const auto& q : report_.quality) {
+    for (const auto& q : report.quality) {
       std::ostringstream c_mean, share;
       c_mean << q.c_mean;
       share << q.reward_share;
@@ -158,10 +170,9 @@ void VildLearner::OnEvaluate(int64_t steps) {
       out << "\n";
     }
   }
-  if (report_cb_) report_cb_(report_);
 }
 
-void VildLearner::OnResume(int64_t steps) {
+void QualityLog::OnResume(int64_t steps) {
   if (out_dir_.empty()) return;
   const std::string csv = out_dir_ + "/demonstrator_quality.csv";
   rl::TruncateCsvAfter(csv, steps, 1);

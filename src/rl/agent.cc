@@ -74,6 +74,11 @@ nlohmann::json PolicyMeta(const std::string& algo, const EnvSpec& spec, const st
   return meta;
 }
 
+// Squashed (SAC's family) or Gaussian (TRPO/PPO): files without a family key are squashed exactly when algo is sac.
+bool IsSquashed(const nlohmann::json& meta) {
+  return meta.value("family", std::string()) == "squashed" || meta.at("algo").get<std::string>() == "sac";
+}
+
 // A Gaussian policy file's mean: files written before the key existed hold a tanh mean.
 std::string PolicyMeanOf(const nlohmann::json& meta) { return meta.value("policy_mean", std::string("tanh")); }
 
@@ -129,9 +134,9 @@ torch::serialize::InputArchive OpenPolicyForInit(const std::string& path, const 
   torch::serialize::InputArchive archive = OpenPolicyArchive(path, path);
   const nlohmann::json meta = ReadPolicyMeta(archive, spec, path);
   const std::string algo = meta.at("algo").get<std::string>();
-  if ((algo == "sac") != squashed) {
+  if (IsSquashed(meta) != squashed) {
     throw std::invalid_argument("init policy " + path + " is a " + algo + " policy (" +
-                                (algo == "sac" ? "squashed" : "Gaussian") + "); this agent needs a " +
+                                (IsSquashed(meta) ? "squashed" : "Gaussian") + "); this agent needs a " +
                                 (squashed ? "sac (squashed)" : "trpo or ppo (Gaussian)") + " policy");
   }
   const auto file_hidden = meta.at("hidden").get<std::vector<int64_t>>();
@@ -327,10 +332,7 @@ class SacAgent final : public Agent {
 
   void SavePolicy(torch::serialize::OutputArchive& archive) const override {
     const auto& c = sac_.config();
-    archive.write("meta", c10::IValue(PolicyMeta(algo_, env_->spec(), c.hidden, c.activation, "").dump()));
-    torch::serialize::OutputArchive policy;
-    const_cast<Sac&>(sac_).policy()->save(policy);
-    archive.write("policy", policy);
+    WriteSquashedPolicy(archive, algo_, env_->spec(), c.hidden, c.activation, *sac_.policy());
   }
 
   void InitPolicy(const std::string& path) override {
@@ -396,6 +398,17 @@ std::unique_ptr<Agent> MakeAgent(const std::string& algo, std::unique_ptr<Env> e
   throw std::invalid_argument("unknown algo '" + algo + "'; expected trpo, ppo or sac");
 }
 
+void WriteSquashedPolicy(torch::serialize::OutputArchive& archive, const std::string& algo, const EnvSpec& spec,
+                         const std::vector<int64_t>& hidden, const std::string& activation,
+                         const nn::SquashedGaussianPolicyImpl& policy) {
+  nlohmann::json meta = PolicyMeta(algo, spec, hidden, activation, "");
+  if (algo != "sac") meta["family"] = "squashed";  // SAC's own files stay as they were
+  archive.write("meta", c10::IValue(meta.dump()));
+  torch::serialize::OutputArchive p;
+  policy.save(p);
+  archive.write("policy", p);
+}
+
 IterationResult Agent::Iterate() {
   Collected c = Collect();
   IterationResult r;
@@ -426,8 +439,7 @@ std::unique_ptr<PolicyRunner> RunnerFromArchive(torch::serialize::InputArchive& 
   o.tanh_mean = nn::ParsePolicyMean(PolicyMeanOf(meta));
   torch::serialize::InputArchive policy;
   archive.read("policy", policy);
-  const std::string algo = meta.at("algo").get<std::string>();
-  if (algo == "sac") {
+  if (IsSquashed(meta)) {
     nn::SquashedGaussianPolicy p(o);
     p->load(policy);
     return std::make_unique<SquashedRunner>(p, spec);

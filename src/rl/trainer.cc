@@ -150,6 +150,7 @@ void Trainer::set_reward_learner(RewardLearner* learner) {
 void Trainer::StartEvaluation(const Metrics& train) {
   FinishEvaluation();
   if (learner_ != nullptr) learner_->OnEvaluate(steps_);
+  agent_->OnEvaluate(steps_);
   PendingEval p;
   p.steps = steps_;
   p.row = MakeRow(train);
@@ -229,6 +230,7 @@ void Trainer::Run(bool resume) {
     TruncateCsvAfter(dir + "/monitor.csv", steps_, 2);
     csv_keys_ = AlignCsvColumns(dir + "/progress.csv", csv_keys_);  // a run started by a binary with other metrics
     if (learner_ != nullptr) learner_->OnResume(steps_);
+    agent_->OnResume(steps_);
   } else if (!dir.empty()) {
     std::string header;
     for (size_t i = 0; i < csv_keys_.size(); ++i) header += (i ? "," : "") + csv_keys_[i];

@@ -24,6 +24,21 @@ grep -q '"last_mean": 145.5' <<<"$json" || { echo "FAIL: --last 10 should averag
 at=$("$vild" score --at 50000 --window 2000 "$tmp/a")
 grep -Eq "@50000" <<<"$at" || { echo "FAIL: --at column header: $at"; exit 1; }
 grep -Eq "$tmp/a +150500 .* 50$" <<<"$at" || { echo "FAIL: --at 50000 should average 48..52 = 50: $at"; exit 1; }
+# InfoGAIL's per-context columns: runs c1, c2 whose context 1 (c1) and context 0 (c2) score best over the last 100.
+for run in c1 c2; do
+  mkdir -p "$tmp/$run"
+  { echo "time/total_timesteps,eval/mean_reward,eval/context_0,eval/context_1"
+    for i in $(seq 1 150); do
+      if [ "$run" = c1 ]; then echo "$((i * 1000)),$((i + 5)),$i,$((i + 10))"; else echo "$((i * 1000)),$((i + 15)),$((i + 30)),$i"; fi
+    done
+  } > "$tmp/$run/progress.csv"
+done
+ctx=$("$vild" score "$tmp/c1" "$tmp/c2")
+echo "$ctx"
+# Mean over contexts: 105.5 and 115.5 -> 110.5 ± 5.0; best context: 110.5 (c1, context 1) and 130.5 (c2, context 0).
+grep -q "over 2 runs): 110.5 ± 5.0" <<<"$ctx" || { echo "FAIL: mean-over-contexts score"; exit 1; }
+grep -q "best context (per run the context with the best last-100 mean; over 2 runs): 120.5 ± 10.0" <<<"$ctx" ||
+  { echo "FAIL: best-context score"; exit 1; }
 # A reference-code log (voot-t/vild_code results_IL format): 150 lines returning 1..150, c_k rising with k.
 for i in $(seq 0 149); do
   printf 'Step %7d (g0.9+d1.1)s         | [D] min: 0.01       max: 4.27      | [R_te] min: 1.0 max: 2.0  Avg: %d.00 (1.50)  | w_noise: [0.03 0.05 0.%d1]\n' \

@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include "../testing/point_env.h"
+#include "../testing/point_expert.h"
 #include "vild/data/generator.h"
 #include "vild/env/wrappers.h"
 #include "vild/il/method.h"
@@ -80,14 +81,7 @@ TEST(DiscriminatorLossTest, AirlLossIsCrossEntropyOfRMinusAlphaLogPiTo1e6) {
 
 // --- the methods through the registry, on the point task ---
 
-class PointExpert final : public data::Expert {
- public:
-  void Seed(uint64_t) override {}
-  void Act(const double* obs, double* a) override {
-    for (int i = 0; i < 2; ++i) a[i] = std::clamp(-5.0 * obs[i], -1.0, 1.0);
-  }
-  std::string name() const override { return "point-expert"; }
-};
+using testing_util::PointExpert;
 
 data::Dataset ExpertDemos() {
   PointExpert expert;
@@ -124,15 +118,21 @@ struct PointRun {
 PointRun MakeRun(const config::RlRunConfig& c, const data::Dataset& demos, int64_t steps, const std::string& dir) {
   PointRun r;
   const MethodSetup setup{c, demos, PointEnv::MakeSpec(), dir};
-  r.learner = FindMethod(c.il).learner(setup);
-  auto agent = rl::MakeAgent(c.algo, std::make_unique<PointEnv>(), c.agent, c.seed);
+  const Method& m = FindMethod(c.il);
+  r.learner = m.learner(setup);
+  const int contexts = m.contexts ? m.contexts(c) : 0;  // InfoGAIL: the run set-up's context wrapper
+  auto env = [contexts]() -> std::unique_ptr<Env> {
+    if (contexts == 0) return std::make_unique<PointEnv>();
+    return std::make_unique<EpisodeContext>(std::make_unique<PointEnv>(), contexts);
+  };
+  auto agent = rl::MakeAgent(c.algo, env(), c.agent, c.seed);
   rl::TrainerConfig t;
   t.total_steps = steps;
   t.eval_every = 500;
   t.eval_episodes = 5;
   t.checkpoint_every = 500;
   t.out_dir = dir;
-  r.trainer = std::make_unique<rl::Trainer>(t, std::move(agent), std::make_unique<PointEnv>(), c.seed);
+  r.trainer = std::make_unique<rl::Trainer>(t, std::move(agent), env(), c.seed);
   r.trainer->set_reward_learner(r.learner.get());
   return r;
 }
@@ -170,7 +170,13 @@ TEST_P(AdversarialResumeTest, SixHundredPlusResumeEqualsTwelveHundredStraight) {
   PointRun resumed = MakeRun(c, demos, 1200, base + "_split");
   resumed.trainer->Run(/*resume=*/true);
   EXPECT_EQ(resumed.trainer->eval_history(), straight.trainer->eval_history());
-  const torch::Tensor obs = torch::tensor({0.3f, -0.1f}).view({1, 2}), act = torch::tensor({0.5f, 0.2f}).view({1, 2});
+  const Method& m = FindMethod(GetParam());
+  const int64_t contexts = m.contexts ? m.contexts(c) : 0;
+  torch::Tensor obs = torch::zeros({1, 2 + contexts});  // (1, 2 + K): context 0 when the method has contexts
+  obs[0][0] = 0.3f;
+  obs[0][1] = -0.1f;
+  if (contexts > 0) obs[0][2] = 1.0f;
+  const torch::Tensor act = torch::tensor({0.5f, 0.2f}).view({1, 2});
   const rl::Experience probe{obs, act, obs, torch::zeros({1}), false};
   EXPECT_EQ(resumed.learner->Reward(probe).item<double>(), straight.learner->Reward(probe).item<double>());
   EXPECT_EQ(resumed.learner->LastMetrics(), straight.learner->LastMetrics());
@@ -178,7 +184,7 @@ TEST_P(AdversarialResumeTest, SixHundredPlusResumeEqualsTwelveHundredStraight) {
   fs::remove_all(base + "_split");
 }
 
-INSTANTIATE_TEST_SUITE_P(Methods, AdversarialResumeTest, testing::Values("gail", "airl", "vail"));
+INSTANTIATE_TEST_SUITE_P(Methods, AdversarialResumeTest, testing::Values("gail", "airl", "vail", "infogail"));
 
 // VAIL's dual step: beta rises while the bottleneck's KL exceeds I_c and falls (to no lower than 0) below it.
 TEST(VailTest, DualStepRaisesBetaAboveIcAndLowersItBelow) {
@@ -207,13 +213,40 @@ TEST(VailTest, DualStepRaisesBetaAboveIcAndLowersItBelow) {
   EXPECT_GE(down, 0.0);
 }
 
+// InfoGAIL's posterior Q(c | s, a) learns which context an agent's action came from: three contexts whose actions
+// differ; after 200 batches (1000 posterior steps) it names the context of more than 95 % of the rows.
+TEST(InfoGailTest, PosteriorIdentifiesThreeContextsFromTheirActionsAbove95Percent) {
+  const data::Dataset demos = ExpertDemos();
+  config::RlRunConfig c = PointConfig("infogail", 3);
+  c.algo = "trpo";
+  for (auto& f : c.options->Fields()) {
+    if (f.name == "contexts") f.set("3");
+    if (f.name == "posterior_lr") f.set("0.01");
+  }
+  auto learner = FindMethod("infogail").learner(MethodSetup{c, demos, PointEnv::MakeSpec(), ""});
+  auto gen = at::detail::createCPUGenerator(4);
+  const torch::Tensor centre = torch::tensor({0.8f, 0.0f, -0.8f, 0.0f, 0.0f, 0.8f}).view({3, 2});  // (K, da)
+  double accuracy = 0.0;
+  for (int it = 0; it < 200; ++it) {
+    const torch::Tensor ctx = torch::randint(0, 3, {64}, gen, torch::kLong);                        // (B)
+    const torch::Tensor x = at::rand({64, 2}, gen) * 2 - 1;                                          // (B, 2)
+    const torch::Tensor obs = torch::cat({x, torch::one_hot(ctx, 3).to(torch::kFloat32)}, 1);       // (B, 2 + K)
+    const torch::Tensor act = centre.index_select(0, ctx) + 0.1 * at::randn({64, 2}, gen);          // (B, 2)
+    learner->Update(rl::Experience{obs, act, obs, torch::zeros({64}), false}, rl::LearnerContext{0, 1e-4, nullptr});
+    for (const auto& [k, v] : learner->LastMetrics()) {
+      if (k == "infogail/posterior_accuracy") accuracy = v;
+    }
+  }
+  EXPECT_GT(accuracy, 0.95);
+}
+
 TEST(MethodRegistryTest, UnknownMethodListsTheRegisteredOnes) {
   try {
     FindMethod("gial");
     ADD_FAILURE() << "no error";
   } catch (const std::invalid_argument& e) {
     const std::string msg = e.what();
-    for (const char* m : {"'gial'", "airl", "gail", "meirl", "vail", "vild"}) {
+    for (const char* m : {"'gial'", "airl", "bc", "bcd", "coteaching", "gail", "infogail", "meirl", "vail", "vild"}) {
       EXPECT_NE(msg.find(m), std::string::npos) << msg;
     }
   }

@@ -75,7 +75,7 @@ std::vector<std::string> RunDigest(const std::string& rl) {
   for (const auto& [steps, ret] : run->trainer().eval_history()) {
     out.push_back("eval " + std::to_string(steps) + " " + Num(ret));
   }
-  const Vild& vild = dynamic_cast<const VildLearner&>(run->learner_ref()).vild();
+  const Vild& vild = dynamic_cast<const VildLearner&>(*run->learner()).vild();
   for (const auto& q : vild.Quality()) {
     for (size_t d = 0; d < q.c.size(); ++d) out.push_back("c " + std::to_string(q.k) + " " + std::to_string(d) + " " + Num(q.c[d]));
   }

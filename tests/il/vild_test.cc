@@ -15,6 +15,7 @@
 #include "../testing/csv.h"
 #include "../testing/errors.h"
 #include "../testing/point_env.h"
+#include "../testing/point_expert.h"
 #include "vild/config/rl_config.h"
 #include "vild/data/generator.h"
 #include "vild/env/wrappers.h"
@@ -421,14 +422,7 @@ TEST(VildConfigTest, ValidateNamesFieldAndValue) {
 
 // --- End to end on the point task: a proportional expert, 4 demonstrators of clearly different noise ---
 
-class PointExpert final : public data::Expert {
- public:
-  void Seed(uint64_t) override {}
-  void Act(const double* obs, double* a) override {
-    for (int i = 0; i < 2; ++i) a[i] = std::clamp(-5.0 * obs[i], -1.0, 1.0);
-  }
-  std::string name() const override { return "point-expert"; }
-};
+using testing_util::PointExpert;
 
 data::Dataset PointDemos(const std::vector<double>& levels) {
   PointExpert expert;

@@ -65,7 +65,10 @@ class AdversarialLearner : public rl::RewardLearner {
 nn::Sharding AdversarialSharding(const config::RlRunConfig& config);
 // A RewardNet for the task's (s, a), initialised from a generator seeded like the learner's.
 std::shared_ptr<RewardNetImpl> MakeRewardNet(const MethodSetup& setup);
-// The generator every adversarial learner draws from: SeedFor(seed, 0xAD).
+// A method that is AdversarialLearner itself on a RewardNet with the config's rule, `loss` its default disc.loss
+// (GAIL: log-sigmoid, ME-IRL: linear).
+Method PlainAdversarialMethod(const std::string& name, const std::string& summary, const std::string& loss);
+// The generator every adversarial learner's network is initialised from: SeedFor(seed, 0xAD).
 at::Generator LearnerGenerator(const config::RlRunConfig& config);
 
 }  // namespace vild::il

@@ -51,6 +51,18 @@ class NoiseModelImpl : public torch::nn::Module {
 };
 TORCH_MODULE(NoiseModel);
 
+// A demonstrator's estimated quality (smaller c = better).
+struct DemonstratorQuality {
+  int64_t k = 0;
+  std::vector<double> c;  // (da) exp(log c_{k,d})
+  double c_mean = 0.0;    // ||c_k||_1 / d_a: the arithmetic mean the reference code logs
+  int rank = 0;           // 1 = best (smallest c_mean)
+  double reward_share = 0.0;  // k's expected share of the reward's demonstration term (sums to 1 over k)
+};
+
+// The demonstrators' quality from the noise model: c_k, its mean, the rank by it; `shares` (K) become reward_share.
+std::vector<DemonstratorQuality> QualityOf(const NoiseModelImpl& noise, const std::vector<double>& shares);
+
 // Least-squares pre-training of q_psi's mean toward u (the reference's behavior_cloning): ceil(steps / (N / B))
 // epochs over the rows in file order, batches of B (the last partial), a fresh Adam (lr) discarded afterwards;
 // only the mean path learns. Returns the last batch's loss (0 when steps is 0).

@@ -37,7 +37,6 @@ class Run {
   // The method's pre-training (VILD: q_psi's mean) on a fresh run; NaN when it has none or the run resumed.
   virtual double Pretrain() = 0;
   virtual rl::RewardLearner* learner() = 0;  // nullptr for plain RL and offline methods
-  virtual const rl::RewardLearner& learner_ref() const = 0;  // throws std::logic_error when there is none
   virtual const data::Dataset& demos() const = 0;  // empty for plain RL
 };
 

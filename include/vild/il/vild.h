@@ -68,15 +68,6 @@ struct VildMetrics {
   int64_t calls = 0;            // discriminator calls so far
 };
 
-// A demonstrator's estimated quality (smaller c = better).
-struct DemonstratorQuality {
-  int64_t k = 0;
-  std::vector<double> c;  // (da) exp(log c_{k,d})
-  double c_mean = 0.0;    // ||c_k||_1 / d_a: the arithmetic mean the reference code logs
-  int rank = 0;           // 1 = best (smallest c_mean)
-  double reward_share = 0.0;  // k's expected share of the reward's demonstration term (sums to 1 over k)
-};
-
 class Vild {
  public:
   // entropy_coef: alpha of the q_psi entropy term (the RL's coefficient; SAC's current alpha is passed per call).

@@ -50,6 +50,9 @@ class Agent : public PolicyDensity {
   // The greedy (test) action for one observation, in the units of the agent's env (scaled from [-1, 1]; an env
   // wrapped in RescaleAction has [-1, 1] itself). A policy file's runner acts in the task's units.
   virtual void ActGreedy(const double* obs, double* env_action) = 0;
+  // At each evaluation point and after a resume from the checkpoint at `steps` (an offline method's own logs).
+  virtual void OnEvaluate(int64_t steps) { (void)steps; }
+  virtual void OnResume(int64_t steps) { (void)steps; }
   // The policy's entropy weight: the fixed coefficient (TRPO, PPO) or SAC's current alpha.
   virtual double entropy_coef() const = 0;
   // Everything to resume bit-identically: algorithm, training env and collector state.
@@ -62,6 +65,12 @@ class Agent : public PolicyDensity {
   // when the file's policy family (Gaussian: trpo/ppo; squashed: sac), dims, hidden sizes or activation differ.
   virtual void InitPolicy(const std::string& path) = 0;
 };
+
+// A squashed (SAC-style, greedy action tanh(mean)) policy as a policy archive: what SAC's SavePolicy writes, and the
+// offline methods' (their `algo` names the method; the file's family says squashed).
+void WriteSquashedPolicy(torch::serialize::OutputArchive& archive, const std::string& algo, const EnvSpec& spec,
+                         const std::vector<int64_t>& hidden, const std::string& activation,
+                         const nn::SquashedGaussianPolicyImpl& policy);
 
 // A policy loaded for evaluation: greedy actions in env units.
 class PolicyRunner {

@@ -2,22 +2,5 @@
 // logit, real label 1 (swapped with disc.negative_reward), reward -log(1 - D) = softplus(d).
 #include "vild/il/adversarial.h"
 
-namespace vild::il {
-namespace {
-
-Method MakeGail() {
-  Method m;
-  m.name = "gail";
-  m.summary = "GAIL: logistic discriminator on (s, u), reward -log(1 - D)";
-  m.defaults = [](config::RlRunConfig& c) { c.disc.loss = "log-sigmoid"; };
-  m.learner = [](const MethodSetup& s) -> std::unique_ptr<rl::RewardLearner> {
-    return std::make_unique<AdversarialLearner>("gail", s, MakeRewardNet(s), DiscriminatorRule::FromConfig(s.config.disc));
-  };
-  return m;
-}
-
-}  // namespace
-
-VILD_REGISTER_METHOD(MakeGail());
-
-}  // namespace vild::il
+VILD_REGISTER_METHOD(vild::il::PlainAdversarialMethod("gail", "GAIL: logistic discriminator on (s, u), reward -log(1 - D)",
+                                                      "log-sigmoid"));
