@@ -29,6 +29,7 @@ vild_set_warnings(vild_env)
 
 # --- vild_data: demonstrations (native HDF5 format, importers, noise models; no LibTorch) and small statistics ---
 add_library(vild_data
+  core/files.cc
   core/stats.cc
   data/dataset.cc
   data/h5.cc

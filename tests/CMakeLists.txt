@@ -40,6 +40,14 @@ set_tests_properties(cli.ScoreIsMeanOfLast100AndStandardErrorOverRuns PROPERTIES
 add_test(NAME cli.TrainInitPolicyStepZeroReturnAboveMinus400
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/train_init_policy_test.sh $<TARGET_FILE:vild> ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli.TrainInitPolicyStepZeroReturnAboveMinus400 PROPERTIES LABELS cli)
+# Bad input, full disks, kills and concurrent use (issue 32): one test per case of the script.
+foreach(case OutOfRangeFlagsAreUsageErrorsWithStatus2 SetValuesAreRangeCheckedInTheirOwnType
+             MessagesNameTheFileAndHaveThePrefix ResumeTakesOnlyStepsAndNeverShortensARun ResumeNeverLosesRowsOnDisk
+             AFullDiskIsACleanErrorAndKeepsThePreviousFiles OneProcessPerRunDirectory)
+  add_test(NAME cli.Reliability.${case}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/reliability_test.sh $<TARGET_FILE:vild> ${PROJECT_SOURCE_DIR} ${case})
+  set_tests_properties(cli.Reliability.${case} PROPERTIES LABELS cli)
+endforeach()
 if(VILD_TCMALLOC AND VILD_TCMALLOC_LIBRARY)
   set(VILD_EXPECTED_MALLOC tcmalloc)
 else()

@@ -4,6 +4,8 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
+#include <cstdlib>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -39,16 +41,62 @@ std::string InitPolicyArg(const std::string& init_policy, const std::string& res
   return fs::absolute(init_policy).string();
 }
 
+namespace {
+
+// The integer a count's text names, or 0 when it names none (negative, zero, a fraction, out of range).
+int64_t CountOf(const std::string& text) {
+  if (text.empty() || text.find_first_not_of("0123456789eE+.") != std::string::npos) return 0;
+  char* end = nullptr;
+  errno = 0;
+  const double d = std::strtod(text.c_str(), &end);
+  if (errno != 0 || end != text.c_str() + text.size() || !(d >= 1) || d > 9.0e15 || d != std::floor(d)) return 0;
+  return static_cast<int64_t>(d);
+}
+
+}  // namespace
+
+const CLI::Validator& SeedCheck() {
+  static const CLI::Validator check(
+      [](const std::string& text) -> std::string {
+        const std::string bad = "'" + text + "' is not a seed (an integer from 0 to 18446744073709551615)";
+        if (text.empty() || text.find_first_not_of("0123456789") != std::string::npos) return bad;
+        errno = 0;
+        std::strtoull(text.c_str(), nullptr, 10);
+        return errno == ERANGE ? bad : std::string();
+      },
+      "UINT64");
+  return check;
+}
+
+const CLI::Validator& CountCheck() {
+  static const CLI::Validator check(
+      [](const std::string& text) -> std::string {
+        return CountOf(text) > 0 ? std::string() : "'" + text + "' is not a positive integer (e.g. 5000000 or 5e6)";
+      },
+      "COUNT");
+  return check;
+}
+
 void AddRunOptions(CLI::App& cmd, RunArgs& a, const std::string& config_help, const std::string& init_help) {
   cmd.add_option("--env", a.env, "Env id (see `vild envs`)");
-  cmd.add_option("--steps", a.steps, "Env steps (default: the config's)");
-  cmd.add_option("--seed", a.seed, "Seed of everything")->capture_default_str();
+  cmd.add_option("--steps", a.steps, "Env steps, e.g. 5000000 or 5e6 (default: the config's)")->check(CountCheck());
+  cmd.add_option("--seed", a.seed, "Seed of everything")->capture_default_str()->check(SeedCheck());
   cmd.add_option("--out", a.out, "Run directory");
   cmd.add_option("--config", a.config, config_help);
   cmd.add_option("--set", a.overrides, "Override a config key: --set max_kl=0.02, --set disc.gp_lambda=5 (repeatable)");
   cmd.add_option("--resume", a.resume, "Continue the run in this directory from its checkpoint");
   cmd.add_option("--init-policy", a.init_policy, init_help);
-  cmd.add_option("--threads", a.threads, "LibTorch intra-op threads")->capture_default_str();
+  cmd.add_option("--threads", a.threads, "LibTorch intra-op threads")->capture_default_str()->check(CLI::Range(1, 1024));
+}
+
+void RejectWithResume(const CLI::App& cmd, const RunArgs& args, const std::vector<std::string>& flags) {
+  if (args.resume.empty()) return;
+  for (const std::string& flag : flags) {
+    if (cmd.count(flag) > 0) {
+      throw std::invalid_argument("--resume " + args.resume + " continues the run with its own config.yaml; " + flag +
+                                  " cannot change it (only --steps, to extend the run, and --threads can be given)");
+    }
+  }
 }
 
 il::RunRequest ToRunRequest(const RunArgs& args) {
@@ -59,7 +107,7 @@ il::RunRequest ToRunRequest(const RunArgs& args) {
   req.config = args.config;
   req.config_dir = VILD_CONFIG_DIR;
   req.overrides = args.overrides;
-  if (args.steps > 0) req.overrides.push_back("steps=" + std::to_string(args.steps));
+  if (!args.steps.empty()) req.overrides.push_back("steps=" + std::to_string(CountOf(args.steps)));
   req.resume = args.resume;
   req.init_policy = InitPolicyArg(args.init_policy, args.resume);
   return req;

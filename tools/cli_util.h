@@ -26,7 +26,7 @@ void FillReplaysWithRandomTransitions(Env& env, uint64_t seed, int steps, const 
 // The options `vild rl` and `vild train` share.
 struct RunArgs {
   std::string env;
-  int64_t steps = 0;  // 0: the config's
+  std::string steps;  // "": the config's; else a positive integer, also written as 1e6
   uint64_t seed = 0;
   std::string out;
   std::string config;
@@ -37,6 +37,12 @@ struct RunArgs {
 };
 // Registers RunArgs' options on `cmd`; `config_help` and `init_help` describe --config and --init-policy.
 void AddRunOptions(CLI::App& cmd, RunArgs& args, const std::string& config_help, const std::string& init_help);
+// With --resume the run continues with its own config.yaml: any of `flags` given on `cmd` is an error.
+void RejectWithResume(const CLI::App& cmd, const RunArgs& args, const std::vector<std::string>& flags);
+// Option checks: a seed is an integer in [0, 2^64 - 1] (no wrap-around of -1); a count is a positive integer,
+// also written as 1e6.
+const CLI::Validator& SeedCheck();
+const CLI::Validator& CountCheck();
 // The run request of those options (--steps as a `steps=` override after the --set ones).
 il::RunRequest ToRunRequest(const RunArgs& args);
 // --init-policy as an absolute path for config.yaml ("" when not given); throws when combined with --resume.

@@ -355,9 +355,9 @@ void AddBenchMethodsCommand(CLI::App& bench) {
   auto* cmd = bench.add_subcommand("methods", "Each online imitation method's update time per TRPO iteration on "
                                               "HalfCheetah's shapes (VILD, GAIL, AIRL, ...)");
   auto args = std::make_shared<BenchVildArgs>();
-  cmd->add_option("--rounds", args->rounds, "Interleaved rounds (medians reported)")->capture_default_str();
-  cmd->add_option("--threads", args->threads, "LibTorch intra-op threads")->capture_default_str();
-  cmd->add_option("--seed", args->seed, "Seed")->capture_default_str();
+  cmd->add_option("--rounds", args->rounds, "Interleaved rounds (medians reported)")->capture_default_str()->check(CountCheck());
+  cmd->add_option("--threads", args->threads, "LibTorch intra-op threads")->capture_default_str()->check(CLI::Range(1, 1024));
+  cmd->add_option("--seed", args->seed, "Seed")->capture_default_str()->check(SeedCheck());
   cmd->callback([args] { RunBenchMethods(*args); });
 }
 
@@ -365,9 +365,9 @@ void AddBenchVildCommand(CLI::App& bench) {
   auto* cmd = bench.add_subcommand(
       "vild", "VILD update timing (q_psi, omega, IS, reward; a whole VILD-SAC step) on the paper's shapes");
   auto args = std::make_shared<BenchVildArgs>();
-  cmd->add_option("--rounds", args->rounds, "Interleaved rounds (medians reported)")->capture_default_str();
-  cmd->add_option("--threads", args->threads, "LibTorch intra-op threads")->capture_default_str();
-  cmd->add_option("--seed", args->seed, "Seed")->capture_default_str();
+  cmd->add_option("--rounds", args->rounds, "Interleaved rounds (medians reported)")->capture_default_str()->check(CountCheck());
+  cmd->add_option("--threads", args->threads, "LibTorch intra-op threads")->capture_default_str()->check(CLI::Range(1, 1024));
+  cmd->add_option("--seed", args->seed, "Seed")->capture_default_str()->check(SeedCheck());
   cmd->add_option("--profile", args->profile, "Also profile this many calls per shape: self time per ATen op")
       ->capture_default_str();
   cmd->callback([args] { RunBenchVild(*args); });

@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
+#include "vild/core/text.h"
 #include "vild/data/dataset.h"
 #include "vild/data/importers.h"
 #include "vild/env/registry.h"
@@ -56,11 +57,12 @@ int64_t Episodes(const Dataset& d) { return d.size() == 0 ? 0 : d.episode.back()
 
 void PrintInfo(const std::string& file, const Dataset& d) {
   std::printf("%s\n", file.c_str());
-  std::printf("  env           %s (obs %lld, act %lld)\n", d.meta.env_id.c_str(), static_cast<long long>(d.meta.obs_dim),
+  std::printf("  env           %s (obs %lld, act %lld)\n", PrintableName(d.meta.env_id).c_str(), static_cast<long long>(d.meta.obs_dim),
               static_cast<long long>(d.meta.act_dim));
-  std::printf("  source        %s\n", d.meta.source.empty() ? "-" : d.meta.source.c_str());
+  std::printf("  source        %s\n", d.meta.source.empty() ? "-" : PrintableName(d.meta.source).c_str());
   if (!d.meta.generator_version.empty() || d.meta.seed) {
-    std::printf("  generator     %s, seed %s\n", d.meta.generator_version.empty() ? "-" : d.meta.generator_version.c_str(),
+    const std::string generator = d.meta.generator_version.empty() ? "-" : PrintableName(d.meta.generator_version);
+    std::printf("  generator     %s, seed %s\n", generator.c_str(),
                 d.meta.seed ? std::to_string(*d.meta.seed).c_str() : "-");
   }
   std::printf("  transitions   %lld in %lld episodes; next_observations %s, rewards %s\n",
@@ -71,7 +73,7 @@ void PrintInfo(const std::string& file, const Dataset& d) {
   const std::vector<DemonstratorStats> stats = d.ComputeStats();
   size_t name_width = 4, noise_width = 5, return_width = 28;
   for (size_t k = 0; k < stats.size(); ++k) {
-    name_width = std::max(name_width, d.demonstrators[k].name.size());
+    name_width = std::max(name_width, PrintableName(d.demonstrators[k].name).size());
     noise_width = std::max(noise_width, Noise(d.demonstrators[k]).size());
     return_width = std::max(return_width, Return(stats[k]).size());
   }
@@ -82,7 +84,7 @@ void PrintInfo(const std::string& file, const Dataset& d) {
   for (size_t k = 0; k < stats.size(); ++k) {
     const std::string ret = Return(stats[k]);
     const int pad = ret == "-" ? rw - 1 : rw;
-    std::printf("  %3zu  %-*s  %-*s  %8lld  %8lld  %-*s  %s\n", k, nw, d.demonstrators[k].name.c_str(), zw,
+    std::printf("  %3zu  %-*s  %-*s  %8lld  %8lld  %-*s  %s\n", k, nw, PrintableName(d.demonstrators[k].name).c_str(), zw,
                 Noise(d.demonstrators[k]).c_str(), static_cast<long long>(stats[k].pairs),
                 static_cast<long long>(stats[k].episodes), pad, ret.c_str(), ActionRange(stats[k]).c_str());
   }

@@ -9,6 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "cli_util.h"
 #include "commands.h"
 #include "vild/env/registry.h"
 #include "vild/envs/box2d/lunar_lander.h"
@@ -119,8 +120,8 @@ void AddEnvsCommand(CLI::App& app) {
 void AddDemoCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand("demo", "Environment demo: gym's heuristic LunarLander controller, with returns");
   auto args = std::make_shared<DemoArgs>();
-  cmd->add_option("--episodes", args->episodes, "Number of episodes")->capture_default_str();
-  cmd->add_option("--seed", args->seed, "Seed of the first episode (episode e uses seed + e)")->capture_default_str();
+  cmd->add_option("--episodes", args->episodes, "Number of episodes")->capture_default_str()->check(CountCheck());
+  cmd->add_option("--seed", args->seed, "Seed of the first episode (episode e uses seed + e)")->capture_default_str()->check(SeedCheck());
   cmd->add_option("--report", args->report, "Write a JSON report to this file");
   cmd->callback([args] { RunDemo(*args); });
 }

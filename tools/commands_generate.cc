@@ -7,6 +7,7 @@
 
 #include <torch/torch.h>
 
+#include "cli_util.h"
 #include "commands.h"
 #include "vild/data/dataset.h"
 #include "vild/data/generator.h"
@@ -113,8 +114,11 @@ void AddDataGenerateCommand(CLI::App& app) {
   gen->add_option("--expert", a->expert, "Policy file, 'heuristic' (LunarLander), or omitted: the shipped expert");
   gen->add_option("--noise", a->noise, "gaussian | tsd | pd-gain (default: gaussian; LunarLander pd-gain)");
   gen->add_option("--levels", a->levels, "Noise levels sigma_k (default: the paper's 10)")->delimiter(',');
-  gen->add_option("--pairs", a->pairs, "Pairs per demonstrator, episodes run to their end (default 1000; LunarLander 2000)");
-  gen->add_option("--seed", a->seed, "Seed; every level starts from the same streams")->capture_default_str();
+  gen->add_option("--pairs", a->pairs, "Pairs per demonstrator, episodes run to their end (default 1000; LunarLander 2000)")
+      ->check(CountCheck());
+  gen->add_option("--seed", a->seed, "Seed; every level starts from the same streams")
+      ->capture_default_str()
+      ->check(SeedCheck());
   gen->add_flag("--deterministic", a->deterministic, "Expert's greedy action instead of its samples");
   gen->add_option("--out", a->out, "Output dataset file")->required();
   gen->callback([a] { RunGenerate(*a); });

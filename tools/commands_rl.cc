@@ -86,14 +86,17 @@ void AddRlCommands(CLI::App& app) {
   rl->add_option("--algo", a->algo, "trpo | ppo | sac")->capture_default_str();
   AddRunOptions(*rl, *a, "YAML hyper-parameter file (default: configs/<algo>.yaml)",
                 "Warm-start the policy from this policy file (same algo family and architecture)");
-  rl->callback([a] { RunRl(*a); });
+  rl->callback([a, rl] {
+    RejectWithResume(*rl, *a, {"--algo", "--env", "--seed", "--out", "--config", "--set"});
+    RunRl(*a);
+  });
 
   auto* ev = app.add_subcommand("eval", "Evaluate a saved policy with greedy actions");
   auto e = std::make_shared<EvalArgs>();
   ev->add_option("--policy", e->policy, "policy.pt or best_model.pt of a run")->required();
   ev->add_option("--env", e->env, "Env id")->required();
   ev->add_option("--episodes", e->episodes, "Episodes")->capture_default_str();
-  ev->add_option("--seed", e->seed, "Seed of the evaluation env")->capture_default_str();
+  ev->add_option("--seed", e->seed, "Seed of the evaluation env")->capture_default_str()->check(SeedCheck());
   ev->add_option("--inertia", e->inertia, "legacy or modern")->capture_default_str();
   ev->callback([e] { RunEval(*e); });
 }

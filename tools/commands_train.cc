@@ -140,7 +140,10 @@ void AddTrainCommand(CLI::App& app) {
                 "Warm-start the RL policy from this policy file (a `vild rl` or `vild train` policy.pt of the same RL "
                 "algo and architecture)");
   train->add_flag("--quiet-ranking", a->quiet_ranking, "Do not print the ranking at each evaluation");
-  train->callback([a] { RunTrain(*a); });
+  train->callback([a, train] {
+    RejectWithResume(*train, *a, {"--algo", "--rl", "--demos", "--env", "--seed", "--out", "--config", "--set"});
+    RunTrain(*a);
+  });
 }
 
 }  // namespace vild::cli

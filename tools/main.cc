@@ -3,10 +3,12 @@
 #include <iostream>
 
 #include <CLI/CLI.hpp>
+#include <c10/util/Exception.h>
 #include <torch/version.h>
 
 #include "cli_util.h"
 #include "commands.h"
+#include "vild/core/files.h"
 #include "vild/core/runtime.h"
 
 int main(int argc, char** argv) {
@@ -28,7 +30,13 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
+    // A usage error: the documented prefix, the flag and value in CLI11's words, exit status 2 (as getopt tools do).
+    std::cerr << "vild: error: " << e.what() << "\nRun with --help for more information.\n";
+    return 2;
+  } catch (const c10::Error& e) {  // LibTorch's message without its backtrace
+    std::cerr << "vild: error: " << vild::FirstLine(e.what_without_backtrace()) << "\n";
+    return 1;
   } catch (const std::exception& e) {
     std::cerr << "vild: error: " << e.what() << "\n";
     return 1;

@@ -3,7 +3,13 @@
 #include "vild/config/fields.h"
 #include "vild/il/method.h"
 
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
 #include <functional>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -45,17 +51,28 @@ template <typename Int>
 Field BindIntT(const std::string& name, Int& v) {
   return {name,
           [&v, name](const std::string& t) {
-            size_t used = 0;
-            long long x = 0;
-            try {
-              // Accept integers written as floats (1e6), as YAML users do; reject fractions.
-              const double d = std::stod(t, &used);
-              if (used != t.size() || d != static_cast<double>(static_cast<long long>(d))) used = 0;
-              x = static_cast<long long>(d);
-            } catch (const std::exception&) {
-              used = 0;
+            // Plain integers exactly; integers written as floats (1e6), as YAML users do; no fractions.
+            char* end = nullptr;
+            errno = 0;
+            long long x = t.empty() ? 0 : std::strtoll(t.c_str(), &end, 10);
+            bool whole = !t.empty() && end == t.c_str() + t.size();
+            if (whole && errno == ERANGE) {
+              throw std::invalid_argument(name + ": " + t + " is out of range (a 64-bit integer)");
             }
-            if (used != t.size() || t.empty()) throw std::invalid_argument(name + ": '" + t + "' is not an integer");
+            if (!whole) {
+              errno = 0;
+              const double d = t.empty() ? 0.0 : std::strtod(t.c_str(), &end);
+              if (t.empty() || end != t.c_str() + t.size() || !std::isfinite(d) || d != std::floor(d)) {
+                throw std::invalid_argument(name + ": '" + t + "' is not an integer");
+              }
+              if (std::fabs(d) >= 9.2e18) throw std::invalid_argument(name + ": " + t + " is out of range (a 64-bit integer)");
+              x = static_cast<long long>(d);
+            }
+            using Limits = std::numeric_limits<Int>;
+            if (x < static_cast<long long>(Limits::min()) || x > static_cast<long long>(Limits::max())) {
+              throw std::invalid_argument(name + ": " + t + " is out of range (at most " + std::to_string(Limits::max()) +
+                                          ")");
+            }
             v = static_cast<Int>(x);
           },
           [&v] { return std::to_string(v); }};
@@ -259,6 +276,47 @@ void ApplySection(RlRunConfig& c, const YAML::Node& section, const std::string& 
   }
 }
 
+// A config file's YAML root, with errors that name the file: missing, a directory, binary, empty or not a mapping.
+YAML::Node LoadYamlFile(const std::string& path) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::exists(path, ec)) throw std::invalid_argument("config file " + path + " does not exist");
+  if (fs::is_directory(path, ec)) throw std::invalid_argument("config file " + path + " is a directory, not a YAML file");
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream buffer;
+  if (!in || !(buffer << in.rdbuf())) {
+    if (in && fs::file_size(path, ec) == 0) throw std::invalid_argument("config file " + path + " is empty");
+    throw std::invalid_argument("config file " + path + " is unreadable");
+  }
+  const std::string text = buffer.str();
+  for (size_t i = 0; i < text.size(); ++i) {
+    const auto u = static_cast<unsigned char>(text[i]);
+    if (u == 0 || (u < 0x20 && u != '\t' && u != '\n' && u != '\r')) {
+      throw std::invalid_argument("config file " + path + " is not a YAML text file (byte " + std::to_string(u) +
+                                  " at offset " + std::to_string(i) + ")");
+    }
+  }
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw std::invalid_argument("config file " + path + ": " + e.what());
+  }
+  if (root.IsNull()) throw std::invalid_argument("config file " + path + " is empty (no keys)");
+  if (!root.IsMap()) throw std::invalid_argument("config file " + path + " must be a mapping (default:, <env id>:)");
+  return root;
+}
+
+// ApplySection with YAML's own conversion errors (a key that is a list, say) named by file and section.
+void ApplyFileSection(RlRunConfig& c, const YAML::Node& section, const std::string& where,
+                      const std::string& skip = "") {
+  try {
+    ApplySection(c, section, where, "", skip);
+  } catch (const YAML::Exception& e) {
+    throw std::invalid_argument(where + ": " + e.what());
+  }
+}
+
 void ValidateAll(const RlRunConfig& c) {
   c.trainer.Validate();
   if (c.algo == "trpo") c.agent.trpo.Validate();
@@ -284,16 +342,9 @@ RlRunConfig LoadRlConfig(const std::string& yaml_path, const std::string& algo, 
   c.algo = algo;
   c.env = env;
   AlgoFields(c);  // rejects an unknown algo early
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(yaml_path);
-  } catch (const YAML::BadFile&) {
-    throw std::invalid_argument("config file " + yaml_path + " does not exist or is unreadable");
-  } catch (const YAML::Exception& e) {
-    throw std::invalid_argument("config file " + yaml_path + ": " + e.what());
-  }
-  ApplySection(c, root["default"], yaml_path + ": default");
-  ApplySection(c, root[env], yaml_path + ": " + env);
+  const YAML::Node root = LoadYamlFile(yaml_path);
+  ApplyFileSection(c, root["default"], yaml_path + ": default");
+  ApplyFileSection(c, root[env], yaml_path + ": " + env);
   ValidateAll(c);
   return c;
 }
@@ -306,17 +357,13 @@ RlRunConfig LoadVildConfig(const std::string& vild_yaml, const std::string& rl_c
 RlRunConfig LoadMethodConfig(const std::string& method, const std::string& vild_yaml, const std::string& rl_config_dir,
                              const std::string& env, const std::string& rl) {
   const il::Method& m = il::FindMethod(method);
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(vild_yaml);
-  } catch (const YAML::BadFile&) {
-    throw std::invalid_argument("config file " + vild_yaml + " does not exist or is unreadable");
-  } catch (const YAML::Exception& e) {
-    throw std::invalid_argument("config file " + vild_yaml + ": " + e.what());
-  }
+  const YAML::Node root = LoadYamlFile(vild_yaml);
   std::string algo = rl;
   for (const char* section : {"default", env.c_str()}) {
     if (rl.empty() && root[section] && root[section].IsMap() && root[section]["rl"]) {
+      if (!root[section]["rl"].IsScalar()) {
+        throw std::invalid_argument(vild_yaml + ": " + section + ".rl must be trpo, ppo or sac");
+      }
       algo = root[section]["rl"].as<std::string>();
     }
   }
@@ -326,8 +373,8 @@ RlRunConfig LoadMethodConfig(const std::string& method, const std::string& vild_
   if (m.options) c.options = m.options();
   if (m.defaults) m.defaults(c);
   if (algo == "ppo") c.disc.gp_lambda = 0.0;  // the reference code's PPO runs have no gradient penalty
-  ApplySection(c, root["default"], vild_yaml + ": default", "", "rl");
-  ApplySection(c, root[env], vild_yaml + ": " + env, "", "rl");
+  ApplyFileSection(c, root["default"], vild_yaml + ": default", "rl");
+  ApplyFileSection(c, root[env], vild_yaml + ": " + env, "rl");
   ValidateAll(c);
   return c;
 }
@@ -357,6 +404,8 @@ std::string ToYaml(const RlRunConfig& config) {
   return out.str();
 }
 
+static RlRunConfig FromYamlRoot(const YAML::Node& root, const std::string& origin);
+
 RlRunConfig FromYaml(const std::string& yaml_text, const std::string& origin) {
   YAML::Node root;
   try {
@@ -364,6 +413,15 @@ RlRunConfig FromYaml(const std::string& yaml_text, const std::string& origin) {
   } catch (const YAML::Exception& e) {
     throw std::invalid_argument(origin + ": " + e.what());
   }
+  if (!root.IsMap()) throw std::invalid_argument(origin + ": is not a run configuration (a YAML mapping)");
+  try {
+    return FromYamlRoot(root, origin);
+  } catch (const YAML::Exception& e) {
+    throw std::invalid_argument(origin + ": " + e.what());
+  }
+}
+
+static RlRunConfig FromYamlRoot(const YAML::Node& root, const std::string& origin) {
   RlRunConfig c;
   if (!root["algo"] || !root["env"] || !root["seed"]) {
     throw std::invalid_argument(origin + ": needs algo, env and seed");

@@ -27,6 +27,9 @@ std::vector<double> AverageRanks(const std::vector<double>& v) {
 
 double SpearmanCorrelation(const std::vector<double>& x, const std::vector<double>& y) {
   if (x.size() != y.size() || x.size() < 2) return NAN;
+  for (size_t i = 0; i < x.size(); ++i) {
+    if (!std::isfinite(x[i]) || !std::isfinite(y[i])) return NAN;  // ranks of NaNs mean nothing
+  }
   const std::vector<double> rx = AverageRanks(x), ry = AverageRanks(y);
   const double n = static_cast<double>(x.size());
   const double mx = std::accumulate(rx.begin(), rx.end(), 0.0) / n, my = std::accumulate(ry.begin(), ry.end(), 0.0) / n;

@@ -1,6 +1,9 @@
 #include "h5.h"
 
+#include <unistd.h>
+
 #include <algorithm>
+#include <cmath>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -14,7 +17,7 @@ namespace {
 
 // Rows per chunk are chosen so that a chunk holds about this many bytes.
 constexpr size_t kChunkBytes = size_t{1} << 18;
-// Datasets with fewer rows are stored contiguously and uncompressed.
+// Datasets with fewer rows are stored uncompressed (in one chunk, for the checksum).
 constexpr hsize_t kMinRowsToCompress = 1024;
 constexpr unsigned kDeflateLevel = 4;
 
@@ -54,6 +57,30 @@ std::string ShapeString(const std::vector<hsize_t>& dims) {
   std::string s = "(";
   for (size_t i = 0; i < dims.size(); ++i) s += (i ? ", " : "") + std::to_string(dims[i]);
   return s + (dims.size() == 1 ? ",)" : ")");
+}
+
+// "[i]" or "[row, col]" of the flat index `i` in a dataset of shape `dims`.
+std::string IndexString(const std::vector<hsize_t>& dims, size_t i) {
+  std::vector<hsize_t> at(dims.size(), 0);
+  for (size_t d = dims.size(); d-- > 0;) {
+    const hsize_t n = std::max<hsize_t>(dims[d], 1);
+    at[d] = i % n;
+    i /= n;
+  }
+  std::string s = "[";
+  for (size_t d = 0; d < at.size(); ++d) s += (d ? ", " : "") + std::to_string(at[d]);
+  return s + "]";
+}
+
+std::string NumberText(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%.17g", x);
+  return buf;
+}
+
+uint64_t PhysicalMemoryBytes() {
+  const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGESIZE);
+  return pages > 0 && page > 0 ? static_cast<uint64_t>(pages) * static_cast<uint64_t>(page) : uint64_t{1} << 40;
 }
 
 }  // namespace
@@ -289,9 +316,53 @@ std::vector<T> File::ReadNumeric(const std::string& dataset, hid_t mem_type, std
   }
   Handle d = OpenDataset(dataset);
   hsize_t count = 1;
-  for (hsize_t n : shape) count *= n;
-  std::vector<T> out(static_cast<size_t>(count));
-  if (count == 0) return out;
+  bool overflow = false;
+  for (hsize_t n : shape) {
+    overflow = overflow || (n != 0 && count > std::numeric_limits<hsize_t>::max() / n);
+    count *= n;
+  }
+  if (count == 0) return {};
+  // The declared shape against what the file holds, before anything is allocated: a shape that a damaged or
+  // hand-made file declares would otherwise end in std::bad_alloc (or read fill values as data).
+  H5D_space_status_t status = H5D_SPACE_STATUS_ERROR;
+  if (H5Dget_space_status(d.get(), &status) >= 0 && status == H5D_SPACE_STATUS_NOT_ALLOCATED) {
+    Fail(dataset, "declares shape " + ShapeString(shape) + " but the file stores none of its data (a truncated file "
+                  "or a wrong shape)");
+  }
+  const Handle dcpl(H5Dget_create_plist(d.get()), H5Pclose);
+  if (dcpl.valid() && H5Pget_layout(dcpl.get()) == H5D_CHUNKED) {  // every chunk of the shape must be stored
+    std::vector<hsize_t> chunk(shape.size(), 1);
+    hsize_t expected = 1, present = 0;
+    if (H5Pget_chunk(dcpl.get(), static_cast<int>(chunk.size()), chunk.data()) == static_cast<int>(chunk.size())) {
+      for (size_t i = 0; i < shape.size(); ++i) expected *= (shape[i] + chunk[i] - 1) / std::max<hsize_t>(chunk[i], 1);
+      const Handle space(H5Dget_space(d.get()), H5Sclose);
+      if (space.valid() && H5Dget_num_chunks(d.get(), space.get(), &present) >= 0 && present < expected) {
+        Fail(dataset, "declares shape " + ShapeString(shape) + " but the file stores only " + std::to_string(present) +
+                          " of its " + std::to_string(expected) + " chunks (a truncated file or a wrong shape)");
+      }
+    }
+  }
+  const hsize_t stored = H5Dget_storage_size(d.get());
+  const hsize_t file_size = [&] {
+    hsize_t size = 0;
+    return H5Fget_filesize(file_.get(), &size) >= 0 ? size : std::numeric_limits<hsize_t>::max();
+  }();
+  if (stored > file_size) {
+    Fail(dataset, "declares shape " + ShapeString(shape) + " (" + std::to_string(stored) + " bytes stored) in a file of " +
+                      std::to_string(file_size) + " bytes (a truncated file or a wrong shape)");
+  }
+  const uint64_t memory = PhysicalMemoryBytes();
+  if (overflow || count > memory / sizeof(T)) {
+    Fail(dataset, "declares shape " + ShapeString(shape) + ", which needs more memory than this machine has (" +
+                      std::to_string(memory >> 20) + " MiB)");
+  }
+  std::vector<T> out;
+  try {
+    out.resize(static_cast<size_t>(count));
+  } catch (const std::bad_alloc&) {
+    Fail(dataset, "declares shape " + ShapeString(shape) + ": cannot allocate " +
+                      std::to_string(count * sizeof(T) >> 20) + " MiB for it");
+  }
   if (cls != TypeClass::kEnum) {
     if (H5Dread(d.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()) < 0) {
       Fail(dataset, "cannot read " + ShapeString(shape) + " values");
@@ -317,14 +388,36 @@ std::vector<T> File::ReadNumeric(const std::string& dataset, hid_t mem_type, std
   return out;
 }
 
+// Read wide, then narrowed here: HDF5's own conversion would turn a finite 1e300 into inf and an id of 2^40 into
+// 2147483647, and messages would show those instead of the file's values.
 std::vector<float> File::ReadFloat(const std::string& dataset, std::vector<hsize_t>* dims) const {
-  return ReadNumeric<float>(dataset, H5T_NATIVE_FLOAT, dims);
+  std::vector<hsize_t> shape;
+  const std::vector<double> wide = ReadNumeric<double>(dataset, H5T_NATIVE_DOUBLE, &shape);
+  if (dims != nullptr) *dims = shape;
+  std::vector<float> out(wide.size());
+  for (size_t i = 0; i < wide.size(); ++i) {
+    if (std::isfinite(wide[i]) && std::fabs(wide[i]) > std::numeric_limits<float>::max()) {
+      Fail(dataset, IndexString(shape, i) + " = " + NumberText(wide[i]) + " is outside the float32 range (|x| <= 3.4e38)");
+    }
+    out[i] = static_cast<float>(wide[i]);
+  }
+  return out;
 }
 std::vector<double> File::ReadDouble(const std::string& dataset, std::vector<hsize_t>* dims) const {
   return ReadNumeric<double>(dataset, H5T_NATIVE_DOUBLE, dims);
 }
 std::vector<int32_t> File::ReadInt32(const std::string& dataset, std::vector<hsize_t>* dims) const {
-  return ReadNumeric<int32_t>(dataset, H5T_NATIVE_INT32, dims);
+  std::vector<hsize_t> shape;
+  const std::vector<int64_t> wide = ReadNumeric<int64_t>(dataset, H5T_NATIVE_INT64, &shape);
+  if (dims != nullptr) *dims = shape;
+  std::vector<int32_t> out(wide.size());
+  for (size_t i = 0; i < wide.size(); ++i) {
+    if (wide[i] < std::numeric_limits<int32_t>::min() || wide[i] > std::numeric_limits<int32_t>::max()) {
+      Fail(dataset, IndexString(shape, i) + " = " + std::to_string(wide[i]) + " is outside the 32-bit integer range");
+    }
+    out[i] = static_cast<int32_t>(wide[i]);
+  }
+  return out;
 }
 
 std::vector<std::string> File::ReadStrings(const std::string& dataset) const {
@@ -432,12 +525,19 @@ void File::Write(const std::string& dataset, hid_t mem_type, hid_t file_type, co
   Handle lcpl(H5Pcreate(H5P_LINK_CREATE), H5Pclose);
   H5Pset_create_intermediate_group(lcpl.get(), 1);
   Handle dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
-  if (!dims.empty() && dims[0] >= kMinRowsToCompress) {
+  // Every non-empty array is chunked so that HDF5's Fletcher-32 filter can checksum it: a damaged chunk then fails
+  // its read instead of loading as other numbers. Large ones are also deflated.
+  if (!dims.empty() && count > 0) {
     std::vector<hsize_t> chunk = dims;
     const size_t row_bytes = H5Tget_size(file_type) * static_cast<size_t>(count / dims[0]);
     chunk[0] = std::clamp<hsize_t>(static_cast<hsize_t>(kChunkBytes / std::max<size_t>(row_bytes, 1)), 1, dims[0]);
     if (H5Pset_chunk(dcpl.get(), static_cast<int>(chunk.size()), chunk.data()) < 0) Fail(dataset, "cannot chunk");
-    if (H5Zfilter_avail(H5Z_FILTER_DEFLATE) > 0) H5Pset_deflate(dcpl.get(), kDeflateLevel);
+    if (dims[0] >= kMinRowsToCompress && H5Zfilter_avail(H5Z_FILTER_DEFLATE) > 0) {
+      H5Pset_deflate(dcpl.get(), kDeflateLevel);
+    }
+    if (H5Zfilter_avail(H5Z_FILTER_FLETCHER32) <= 0 || H5Pset_fletcher32(dcpl.get()) < 0) {
+      Fail(dataset, "cannot add the Fletcher-32 checksum filter");
+    }
   }
   Handle d(H5Dcreate2(file_.get(), dataset.c_str(), file_type, space.get(), lcpl.get(), dcpl.get(), H5P_DEFAULT),
            H5Dclose);

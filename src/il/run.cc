@@ -47,7 +47,23 @@ config::RlRunConfig ResolveConfig(const RunRequest& req, bool resume, std::strin
     cfg.seed = req.seed;
     if (!req.init_policy.empty()) cfg.init_policy = req.init_policy;
   }
-  for (const std::string& o : req.overrides) config::ApplyOverride(cfg, o);
+  if (resume) {  // the run goes on as it started (bit-identically); only its length may grow
+    const int64_t planned = cfg.trainer.total_steps;
+    for (const std::string& o : req.overrides) {
+      if (o.substr(0, o.find('=')) != "steps") {
+        throw std::invalid_argument("--resume " + *out + " continues the run with its own config.yaml; only --steps " +
+                                    "can change (to extend it), not '" + o + "'");
+      }
+      config::ApplyOverride(cfg, o);
+    }
+    if (cfg.trainer.total_steps < planned) {
+      throw std::invalid_argument("--steps " + std::to_string(cfg.trainer.total_steps) + " is below the " +
+                                  std::to_string(planned) + " steps of " + *out +
+                                  "/config.yaml: a resume can extend a run, not shorten it");
+    }
+  } else {
+    for (const std::string& o : req.overrides) config::ApplyOverride(cfg, o);
+  }
   if (!cfg.il.empty() && cfg.disc.activation == "auto") cfg.disc.activation = ActivationOf(cfg);  // the policy's
   cfg.trainer.out_dir = *out;
   return cfg;
@@ -68,10 +84,36 @@ class RunImpl final : public Run {
       if (method->prepare_demos) demos_ = method->prepare_demos(cfg_, std::move(demos_));
       demos_.ValidateFor(cfg_.env, env->obs_dim(), env->act_dim(), cfg_.demos);
     }
+    if (!resumed_ && !cfg_.init_policy.empty() && !fs::is_regular_file(cfg_.init_policy)) {
+      throw std::invalid_argument("--init-policy " + cfg_.init_policy + " does not exist or is not a file");
+    }
     if (!out.empty()) {
-      fs::create_directories(out);
+      if (resumed_ && !fs::is_directory(out)) throw std::invalid_argument("--resume " + out + ": no such run directory");
+      created_ = fs::create_directories(out);
+      lock_ = std::make_unique<DirLock>(out);  // before anything is written: one process per run directory
       WriteTextAtomically(out + "/config.yaml", config::ToYaml(cfg_));
     }
+    try {
+      Build(std::move(env), method, out, options);
+    } catch (...) {  // a new run that cannot start leaves no directory behind
+      if (created_) {
+        lock_.reset();
+        std::error_code ec;
+        fs::remove_all(out, ec);
+      }
+      throw;
+    }
+  }
+
+  const config::RlRunConfig& config() const override { return cfg_; }
+  rl::Trainer& trainer() override { return *trainer_; }
+  bool resumed() const override { return resumed_; }
+  double Pretrain() override { return resumed_ || !learner_ ? NAN : learner_->Pretrain(); }
+  rl::RewardLearner* learner() override { return learner_.get(); }
+  const data::Dataset& demos() const override { return demos_; }
+
+ private:
+  void Build(std::unique_ptr<Env> env, const Method* method, const std::string& out, const EnvOptions& options) {
     const MethodSetup setup{cfg_, demos_, env->spec(), out};
     if (method != nullptr && !method->offline) learner_ = method->learner(setup);
     const int contexts = method != nullptr && method->contexts ? method->contexts(cfg_) : 0;
@@ -91,14 +133,8 @@ class RunImpl final : public Run {
     if (learner_) trainer_->set_reward_learner(learner_.get());
   }
 
-  const config::RlRunConfig& config() const override { return cfg_; }
-  rl::Trainer& trainer() override { return *trainer_; }
-  bool resumed() const override { return resumed_; }
-  double Pretrain() override { return resumed_ || !learner_ ? NAN : learner_->Pretrain(); }
-  rl::RewardLearner* learner() override { return learner_.get(); }
-  const data::Dataset& demos() const override { return demos_; }
-
- private:
+  std::unique_ptr<DirLock> lock_;  // first in, last out: held until everything else is gone
+  bool created_ = false;           // this process created the run directory
   config::RlRunConfig cfg_;
   bool resumed_ = false;
   data::Dataset demos_;  // before the learner, which refers to it

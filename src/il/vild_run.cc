@@ -13,6 +13,7 @@
 
 #include "vild/core/files.h"
 #include "vild/core/stats.h"
+#include "vild/core/text.h"
 
 namespace vild::il {
 
@@ -53,11 +54,16 @@ std::string FormatQualityTable(const QualityReport& report, const data::Dataset&
     char noise[32] = "-", ret[32] = "-";
     if (info.noise_level) std::snprintf(noise, sizeof(noise), "%.3f", *info.noise_level);
     if (info.true_mean_return) std::snprintf(ret, sizeof(ret), "%.1f", *info.true_mean_return);
-    std::snprintf(line, sizeof(line), "%4d %4lld  %-20s %10s %12s %10.4f %12.1f%%\n", q->rank,
-                  static_cast<long long>(q->k), info.name.substr(0, 20).c_str(), noise, ret, q->c_mean,
+    char c[32] = "not finite";
+    if (std::isfinite(q->c_mean)) std::snprintf(c, sizeof(c), "%.4f", q->c_mean);
+    std::snprintf(line, sizeof(line), "%4d %4lld  %-20s %10s %12s %10s %12.1f%%\n", q->rank,
+                  static_cast<long long>(q->k), PrintableName(info.name).substr(0, 20).c_str(), noise, ret, c,
                   100.0 * q->reward_share);
     out << line;
   }
+  const bool finite = std::all_of(report.quality.begin(), report.quality.end(),
+                                  [](const DemonstratorQuality& q) { return std::isfinite(q.c_mean); });
+  if (!finite) out << "Spearman correlations: none (some c_k are not finite)\n";
   if (!std::isnan(report.spearman_noise)) {
     std::snprintf(line, sizeof(line), "Spearman(c_k, true noise level) = %.3f\n", report.spearman_noise);
     out << line;

@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -63,29 +65,66 @@ std::string FormatValue(double v) {
 }
 
 void AppendLine(const std::string& path, const std::string& line) {
-  std::ofstream out(path, std::ios::app);
-  if (!out) throw std::runtime_error("cannot write " + path);
+  std::ofstream out(path, std::ios::app | std::ios::binary);
+  if (!out) throw std::runtime_error("cannot append to " + path + ": " + std::strerror(errno));
   out << line << "\n";
+  if (!out.flush()) throw std::runtime_error("cannot append to " + path + " (is the disk full?)");
+}
+
+// A non-finite loss, policy std or KL means the update diverged (later updates only spread the NaN): the run stops
+// before it writes another checkpoint, so the last good one stays on disk.
+void CheckFinite(const Metrics& metrics, int64_t step, int64_t last_checkpoint, const std::string& dir) {
+  for (const auto& [key, value] : metrics) {
+    if (std::isfinite(value)) continue;
+    if (key.find("loss") == std::string::npos && key != "train/std" && key != "train/approx_kl") continue;
+    std::ostringstream msg;
+    msg << "training diverged at step " << step << ": " << key << " is " << value << "; stopped";
+    if (!dir.empty() && last_checkpoint >= 0) {
+      msg << " (the last good checkpoint, step " << last_checkpoint << ", is " << dir << "/checkpoint.pt)";
+    } else if (!dir.empty()) {
+      msg << " before its first checkpoint";
+    }
+    msg << ". Check the demonstrations for extreme values (`vild data info`) or lower the learning rates";
+    throw std::runtime_error(msg.str());
+  }
 }
 
 }  // namespace
 
-void TruncateCsvAfter(const std::string& path, int64_t steps, int header_lines) {
-  std::ifstream in(path);
-  if (!in) return;
-  std::vector<std::string> kept;
-  std::string line;
-  for (int i = 0; std::getline(in, line); ++i) {
-    if (i < header_lines) {
-      kept.push_back(line);
+bool TruncateCsvAfter(const std::string& path, int64_t steps, int header_lines) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return false;
+  std::stringstream whole;
+  whole << in.rdbuf();
+  in.close();
+  const std::string text = whole.str();
+  std::string kept;
+  int lines = 0;
+  bool changed = false;
+  for (size_t start = 0; start < text.size();) {
+    const size_t nl = text.find('\n', start);
+    if (nl == std::string::npos) {  // a line cut short by a kill during its append
+      changed = true;
+      break;
+    }
+    const std::string line = text.substr(start, nl - start);
+    start = nl + 1;
+    if (lines++ < header_lines) {
+      kept += line + "\n";
       continue;
     }
     const std::string first = line.substr(0, line.find(','));
-    if (!first.empty() && std::stoll(first) <= steps) kept.push_back(line);
+    char* end = nullptr;
+    const long long at = first.empty() ? 0 : std::strtoll(first.c_str(), &end, 10);
+    if (!first.empty() && end == first.c_str() + first.size() && at <= steps) {
+      kept += line + "\n";
+    } else {
+      changed = true;
+    }
   }
-  in.close();
-  std::ofstream out(path, std::ios::trunc);
-  for (const std::string& l : kept) out << l << "\n";
+  if (lines < header_lines) return false;
+  if (changed) WriteTextAtomically(path, kept);  // through a temporary: a kill here never loses the rows
+  return true;
 }
 
 std::vector<std::string> AlignCsvColumns(const std::string& path, std::vector<std::string> keys) {
@@ -176,6 +215,10 @@ void Trainer::FinishEvaluation() {
   PendingEval p = std::move(*pending_);
   pending_.reset();
   const EvalResult e = p.result.get();
+  if (!std::isfinite(e.mean_return)) {
+    throw std::runtime_error("the evaluation at step " + std::to_string(p.steps) + " returned " +
+                             std::to_string(e.mean_return) + ": the policy's actions are not finite; stopped");
+  }
   last_eval_ = {{"eval/mean_reward", e.mean_return}, {"eval/std_error", e.std_error},
                 {"eval/mean_ep_length", e.mean_length}};
   for (size_t c = 0; c < e.context_means.size(); ++c) {
@@ -225,19 +268,17 @@ void Trainer::Run(bool resume) {
   if (resume) {
     if (dir.empty()) throw std::invalid_argument("resume needs a run directory");
     LoadCheckpoint(dir + "/checkpoint.pt");
+    last_checkpoint_ = steps_;
     // Rows are evaluations; the checkpoint holds those before next_eval_ (one at its own step comes after it).
-    TruncateCsvAfter(dir + "/progress.csv", next_eval_ - 1, 1);
-    TruncateCsvAfter(dir + "/monitor.csv", steps_, 2);
+    // A file without its header (lost to a crash of an older binary) starts again from a header.
+    if (!TruncateCsvAfter(dir + "/progress.csv", next_eval_ - 1, 1)) WriteTextAtomically(dir + "/progress.csv", ProgressHeader());
+    if (!TruncateCsvAfter(dir + "/monitor.csv", steps_, 2)) WriteTextAtomically(dir + "/monitor.csv", MonitorHeader());
     csv_keys_ = AlignCsvColumns(dir + "/progress.csv", csv_keys_);  // a run started by a binary with other metrics
     if (learner_ != nullptr) learner_->OnResume(steps_);
     agent_->OnResume(steps_);
   } else if (!dir.empty()) {
-    std::string header;
-    for (size_t i = 0; i < csv_keys_.size(); ++i) header += (i ? "," : "") + csv_keys_[i];
-    std::ofstream(dir + "/progress.csv", std::ios::trunc) << header << "\n";
-    const nlohmann::json monitor_header = {{"env_id", eval_env_->spec().id}};
-    std::ofstream(dir + "/monitor.csv", std::ios::trunc) << "#" << monitor_header.dump() << "\n"
-                                                         << "total_steps,r,l,t\n";
+    WriteTextAtomically(dir + "/progress.csv", ProgressHeader());
+    WriteTextAtomically(dir + "/monitor.csv", MonitorHeader());
     next_eval_ = 0;
     next_checkpoint_ = config_.checkpoint_every;
   }
@@ -266,8 +307,12 @@ void Trainer::Run(bool resume) {
         r.experience->rewards = learner_->Reward(*r.experience);
       }
       Metrics m = agent_->Learn(*r.experience);
+      CheckFinite(m, steps_ + r.steps, last_checkpoint_, dir);
       if (!m.empty()) last_train_ = std::move(m);
-      if (learner_ != nullptr) last_hooks_ = learner_->LastMetrics();
+      if (learner_ != nullptr) {
+        last_hooks_ = learner_->LastMetrics();
+        CheckFinite(last_hooks_, steps_ + r.steps, last_checkpoint_, dir);
+      }
     }
     steps_ += r.steps;
     ++iterations_;
@@ -289,6 +334,7 @@ void Trainer::Run(bool resume) {
     if (!dir.empty() && config_.checkpoint_every > 0 && steps_ >= next_checkpoint_ && steps_ < config_.total_steps) {
       FinishEvaluation();  // the checkpoint holds every evaluation up to its step, and the eval env is idle
       SaveCheckpoint(dir + "/checkpoint.pt");
+      last_checkpoint_ = steps_;
       while (next_checkpoint_ <= steps_) next_checkpoint_ += config_.checkpoint_every;
     }
   }
@@ -301,6 +347,17 @@ void Trainer::Run(bool resume) {
     SaveCheckpoint(dir + "/checkpoint.pt");
     SavePolicyFile(*agent_, dir + "/policy.pt");
   }
+}
+
+std::string Trainer::ProgressHeader() const {
+  std::string header;
+  for (size_t i = 0; i < csv_keys_.size(); ++i) header += (i ? "," : "") + csv_keys_[i];
+  return header + "\n";
+}
+
+std::string Trainer::MonitorHeader() const {
+  const nlohmann::json monitor_header = {{"env_id", eval_env_->spec().id}};
+  return "#" + monitor_header.dump() + "\ntotal_steps,r,l,t\n";
 }
 
 void Trainer::SaveCheckpoint(const std::string& path) const {
@@ -327,13 +384,28 @@ void Trainer::SaveCheckpoint(const std::string& path) const {
   archive.write("trainer_last_eval", torch::tensor(last_eval, torch::kFloat64));
   WriteMetrics(archive, "trainer_last_train", last_train_);
   WriteMetrics(archive, "trainer_last_hooks", last_hooks_);
-  const std::string tmp = path + ".tmp";
-  archive.save_to(tmp);  // then rename: a crash never leaves a partial checkpoint
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) throw std::runtime_error("cannot move " + tmp + " to " + path);
+  // Through <path>.tmp and a rename: a crash never leaves a partial checkpoint, a full disk never a stray temporary.
+  ReplaceAtomically(path, [&archive](const std::string& tmp) {
+    FileSink sink(tmp);
+    archive.save_to([&sink](const void* data, size_t n) {
+      sink.Write(data, n);
+      return n;
+    });
+    sink.Close();
+  });
 }
 
 void Trainer::LoadCheckpoint(const std::string& path) {
   if (!std::ifstream(path)) throw std::invalid_argument("checkpoint " + path + " does not exist");
+  try {
+    LoadCheckpointEntries(path);
+  } catch (const c10::Error& e) {  // a truncated or foreign file: LibTorch's message, without its backtrace
+    throw std::invalid_argument("checkpoint " + path + " is damaged or is not a vild checkpoint (" +
+                                FirstLine(e.what_without_backtrace()) + "); the run cannot resume from it");
+  }
+}
+
+void Trainer::LoadCheckpointEntries(const std::string& path) {
   torch::serialize::InputArchive archive, agent;
   archive.load_from(path);
   archive.read("agent", agent);

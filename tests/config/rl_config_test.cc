@@ -2,6 +2,8 @@
 
 #include <filesystem>
 #include <fstream>
+#include <tuple>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -49,6 +51,35 @@ TEST(RlConfigTest, OverrideAppliesAndValidates) {
   EXPECT_EQ(c.agent.sac.hidden, (std::vector<int64_t>{64, 64}));
   EXPECT_NE(ErrorOf([&] { ApplyOverride(c, "tau=1.5"); }).find("sac.tau"), std::string::npos);
   EXPECT_NE(ErrorOf([&] { ApplyOverride(c, "tau"); }).find("key=value"), std::string::npos);
+}
+
+// Issue 32.4: values are range-checked in their own type (no wrap-around of 2^32 + 1 to 1).
+TEST(RlConfigTest, AnIntKeyOf4294967297IsOutOfRangeNot1) {
+  RlRunConfig c = LoadRlConfig(WriteFile("vild_cfg_range.yaml", "default: {}\n"), "trpo", "Pendulum-v0");
+  EXPECT_NE(ErrorOf([&] { ApplyOverride(c, "eval_episodes=4294967297"); })
+                .find("eval_episodes: 4294967297 is out of range (at most 2147483647)"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf([&] { ApplyOverride(c, "steps=99999999999999999999"); }).find("is out of range (a 64-bit integer)"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf([&] { ApplyOverride(c, "steps=2500.5"); }).find("steps: '2500.5' is not an integer"), std::string::npos);
+  ApplyOverride(c, "steps=2e3");  // an integer written as a float, as YAML users do
+  EXPECT_EQ(c.trainer.total_steps, 2000);
+  EXPECT_EQ(c.trainer.eval_episodes, 10) << "a rejected value leaves the config as it was";
+}
+
+// Issue 32.8/11: config files that are no config name the file.
+TEST(RlConfigTest, EmptyCommentOnlyListAndBinaryFilesAreNamed) {
+  for (const auto& [name, text, expected] : std::vector<std::tuple<std::string, std::string, std::string>>{
+           {"vild_cfg_empty.yaml", "", "is empty"},
+           {"vild_cfg_comment.yaml", "# nothing\n", "is empty"},
+           {"vild_cfg_list.yaml", "- a\n- b\n", "must be a mapping"},
+           {"vild_cfg_binary.yaml", std::string("ab\0cd", 5), "is not a YAML text file (byte 0 at offset 2)"}}) {
+    const std::string path = WriteFile(name, text);
+    const std::string msg = ErrorOf([&] { LoadRlConfig(path, "trpo", "Pendulum-v0"); });
+    EXPECT_NE(msg.find("config file " + path + " " + expected), std::string::npos) << name << ": " << msg;
+  }
+  const std::string dir = std::filesystem::temp_directory_path().string();
+  EXPECT_NE(ErrorOf([&] { LoadRlConfig(dir, "trpo", "Pendulum-v0"); }).find("is a directory"), std::string::npos);
 }
 
 TEST(RlConfigTest, MissingFileIsNamed) {

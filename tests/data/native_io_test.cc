@@ -270,6 +270,98 @@ TEST_F(NativeIoTest, NaNNamesDatasetAndIndex) {
   EXPECT_EQ(ErrorOf([&] { LoadDataset(path); }), path + ": observations[5][1]: NaN");
 }
 
+// Issue 32.1: a declared shape of (2^31, 3), chunked and never written, is refused before anything is allocated.
+TEST_F(NativeIoTest, AHugeDeclaredShapeIsAnErrorNamingTheShapeNotBadAlloc) {
+  const std::string path = SaveBase(MakeDataset());
+  {
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+    const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    ASSERT_GE(f, 0);
+    H5Ldelete(f, "observations", H5P_DEFAULT);
+    const hsize_t dims[2] = {hsize_t{1} << 31, 3}, chunk[2] = {1024, 3};
+    const hid_t space = H5Screate_simple(2, dims, nullptr);
+    const hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
+    H5Pset_chunk(dcpl, 2, chunk);
+    const hid_t d = H5Dcreate2(f, "observations", H5T_IEEE_F32LE, space, H5P_DEFAULT, dcpl, H5P_DEFAULT);
+    ASSERT_GE(d, 0);
+    H5Dclose(d);
+    H5Pclose(dcpl);
+    H5Sclose(space);
+    H5Fclose(f);
+  }
+  EXPECT_THAT(ErrorOf([&] { LoadDataset(path); }),
+              HasSubstr(path + ": observations: declares shape (2147483648, 3) but the file stores none of its data"));
+}
+
+// Issue 32.9: the file's values in messages, not HDF5's conversions of them.
+TEST_F(NativeIoTest, AnInt64IdOf2To40IsReportedAs1099511627776) {
+  Dataset d = MakeDataset();
+  const std::string path = SaveBase(d);
+  std::vector<int64_t> ids(d.demonstrator.begin(), d.demonstrator.end());
+  ids[7] = int64_t{1} << 40;
+  H5Writer(path, true).I64("demonstrator", ids, {16});
+  EXPECT_EQ(ErrorOf([&] { LoadDataset(path); }),
+            path + ": demonstrator: [7] = 1099511627776 is outside the 32-bit integer range");
+}
+
+TEST_F(NativeIoTest, AFiniteDouble1e300IsReportedAs1e300NotInf) {
+  Dataset d = MakeDataset();
+  const std::string path = SaveBase(d);
+  std::vector<double> obs(d.observations.begin(), d.observations.end());
+  obs[5 * 3 + 2] = 1e300;
+  H5Writer(path, true).F64("observations", obs, {16, 3});
+  EXPECT_EQ(ErrorOf([&] { LoadDataset(path); }),
+            path + ": observations: [5, 2] = 1.0000000000000001e+300 is outside the float32 range (|x| <= 3.4e38)");
+}
+
+// Issue 32.10: every array is checksummed (HDF5's Fletcher-32), so zeroed bytes inside the data fail the load.
+TEST_F(NativeIoTest, EveryDatasetCarriesTheFletcher32Filter) {
+  const std::string path = SaveBase(MakeDataset());  // 16 rows: small datasets too
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(f, 0);
+  for (const char* name : {"observations", "actions", "next_observations", "demonstrator", "episode", "step",
+                           "terminated", "truncated", "rewards"}) {
+    const hid_t d = H5Dopen2(f, name, H5P_DEFAULT);
+    ASSERT_GE(d, 0) << name;
+    const hid_t dcpl = H5Dget_create_plist(d);
+    unsigned flags = 0;
+    size_t nelmts = 0;
+    EXPECT_GE(H5Pget_filter_by_id2(dcpl, H5Z_FILTER_FLETCHER32, &flags, &nelmts, nullptr, 0, nullptr, nullptr), 0)
+        << name;
+    H5Pclose(dcpl);
+    H5Dclose(d);
+  }
+  H5Fclose(f);
+}
+
+TEST_F(NativeIoTest, Zeroing32KiBInsideTheRewardsIsDetectedNotReadAsZeros) {
+  Dataset d = MakeDataset(2, 40, 100);  // 8000 rows: rewards are 64 KB of doubles
+  for (size_t i = 0; i < d.rewards.size(); ++i) d.rewards[i] = 1.0 + 1e-3 * static_cast<double>(i);
+  const std::string path = SaveBase(d);
+  haddr_t offset = 0;
+  hsize_t stored = 0;
+  {
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+    const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+    const hid_t ds = H5Dopen2(f, "rewards", H5P_DEFAULT);
+    const hsize_t origin[1] = {0};
+    unsigned mask = 0;
+    ASSERT_GE(H5Dget_chunk_info_by_coord(ds, origin, &mask, &offset, &stored), 0);
+    H5Dclose(ds);
+    H5Fclose(f);
+  }
+  ASSERT_GT(stored, 64u);
+  {
+    std::fstream io(path, std::ios::in | std::ios::out | std::ios::binary);
+    const size_t n = std::min<size_t>(32 * 1024, static_cast<size_t>(stored) - 16);
+    io.seekp(static_cast<std::streamoff>(offset + 8));
+    const std::vector<char> zeros(n, 0);
+    io.write(zeros.data(), static_cast<std::streamsize>(n));
+  }
+  EXPECT_THAT(ErrorOf([&] { LoadDataset(path); }), HasSubstr(path + ": rewards: cannot read"));
+}
+
 TEST_F(NativeIoTest, DemonstratorIdGap) {
   Dataset d = MakeDataset(3, 1, 4);  // rows 0..3 k=0, 4..7 k=1, 8..11 k=2
   const std::string path = SaveBase(d);

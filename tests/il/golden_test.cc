@@ -19,22 +19,20 @@
 #include <torch/torch.h>
 
 #include "../testing/csv.h"
+#include "../testing/golden.h"
 #include "vild/core/runtime.h"
+#include "vild/data/dataset.h"
 #include "vild/env/registry.h"
 #include "vild/rl/agent.h"
 #include "vild/il/run.h"
+#include "vild/il/vild.h"
 #include "vild/il/vild_run.h"
 
 namespace vild::il {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string Num(double x) {
-  char buf[64];
-  std::snprintf(buf, sizeof(buf), "%.17g", x);
-  return buf;
-}
+using testing_util::Num;
 
 // The digest lines of one fixed run; `rl` is the inner loop.
 std::vector<std::string> RunDigest(const std::string& rl) {
@@ -102,56 +100,36 @@ std::string FixturePath(const std::string& rl) {
   return std::string(VILD_TEST_SOURCE_DIR) + "/tests/il/golden/vild_" + rl + "_pendulum.txt";
 }
 
-// A digest line's trailing number, if it has one.
-bool TrailingNumber(const std::string& line, std::string* prefix, double* value) {
-  const size_t sp = line.rfind(' ');
-  if (sp == std::string::npos) return false;
-  const std::string tail = line.substr(sp + 1);
-  char* end = nullptr;
-  *value = std::strtod(tail.c_str(), &end);
-  if (tail.empty() || end != tail.c_str() + tail.size()) return false;
-  *prefix = line.substr(0, sp);
-  return true;
-}
-
-void ExpectMatchesFixture(const std::string& rl) {
-  const std::vector<std::string> got = RunDigest(rl);
-  const std::string path = FixturePath(rl);
-  const std::string blas = "blas " + BlasCore();
-  if (std::getenv("VILD_WRITE_GOLDEN") != nullptr) {
-    fs::create_directories(fs::path(path).parent_path());
-    std::ofstream out(path, std::ios::trunc);
-    out << blas << "\n";
-    for (const auto& l : got) out << l << "\n";
-    GTEST_SKIP() << "wrote " << path;
-  }
-  std::ifstream in(path);
-  ASSERT_TRUE(in) << "missing fixture " << path << " (VILD_WRITE_GOLDEN=1 writes it)";
-  std::string fixture_blas;
-  std::getline(in, fixture_blas);
-  std::vector<std::string> want;
-  for (std::string l; std::getline(in, l);) want.push_back(l);
-  ASSERT_EQ(got.size(), want.size());
-  const bool exact = fixture_blas == blas;
-  if (!exact) std::printf("  fixture written with %s, this machine has %s: comparing to 1e-3\n", fixture_blas.c_str(), blas.c_str());
-  for (size_t i = 0; i < want.size(); ++i) {
-    if (exact) {
-      EXPECT_EQ(got[i], want[i]) << "digest line " << i;
-      continue;
-    }
-    std::string pg, pw;
-    double vg = 0, vw = 0;
-    if (TrailingNumber(got[i], &pg, &vg) && TrailingNumber(want[i], &pw, &vw)) {
-      EXPECT_EQ(pg, pw);
-      EXPECT_NEAR(vg, vw, 1e-3 * std::max(1.0, std::abs(vw))) << got[i] << " vs " << want[i];
-    } else {
-      EXPECT_EQ(got[i], want[i]) << "digest line " << i;
-    }
-  }
-}
+void ExpectMatchesFixture(const std::string& rl) { testing_util::ExpectMatchesFixture(RunDigest(rl), FixturePath(rl)); }
 
 TEST(GoldenVildTest, TrpoPendulum3000StepsMatchesTheFixtureBitForBit) { ExpectMatchesFixture("trpo"); }
 TEST(GoldenVildTest, SacPendulum1200StepsMatchesTheFixtureBitForBit) { ExpectMatchesFixture("sac"); }
+
+
+// One VILD discriminator call (q_psi and omega steps, the reward step with its penalty) from the seed's parameters,
+// on the shipped Pendulum demonstrations and a fixed agent batch: the call's metrics, C(k) and the reward after it.
+TEST(GoldenVildTest, OneDiscriminatorCallOnAFixedBatchMatchesTheFixture) {
+  const data::Dataset demos = data::LoadDataset(std::string(VILD_TEST_SOURCE_DIR) + "/datasets/Pendulum-v0_gaussian.h5");
+  VildConfig config;
+  config.Validate();
+  Vild vild(demos, config, "trpo", 1000000, 7);
+  const int64_t f = 128;
+  const torch::Tensor i = torch::arange(f, torch::kFloat64).unsqueeze(1);
+  const torch::Tensor obs = torch::sin(0.37 * i + 1.3 * torch::arange(3, torch::kFloat64).unsqueeze(0)).to(torch::kFloat32);  // (F, 3)
+  const torch::Tensor act = (0.8 * torch::sin(0.29 * i + 0.5)).to(torch::kFloat32);  // (F, 1)
+  const VildMetrics m = vild.DiscriminatorCall(obs, act, 0, 1e-4);
+  std::vector<std::string> out = {
+      "posterior_loss " + Num(m.posterior_loss), "posterior_std " + Num(m.posterior_std),
+      "noise_loss " + Num(m.noise_loss), "reward_loss " + Num(m.reward_loss),
+      "gradient_penalty " + Num(m.gradient_penalty), "demo_reward " + Num(m.demo_reward),
+      "agent_reward " + Num(m.agent_reward), "is_weight_mean " + Num(m.is_weight_mean),
+      "q_steps " + std::to_string(m.q_steps)};
+  for (const auto& q : vild.Quality()) {
+    for (size_t d = 0; d < q.c.size(); ++d) out.push_back("c " + std::to_string(q.k) + " " + std::to_string(d) + " " + Num(q.c[d]));
+  }
+  testing_util::DigestTensor("reward", vild.Reward(obs, act), out);
+  testing_util::ExpectMatchesFixture(out, std::string(VILD_TEST_SOURCE_DIR) + "/tests/il/golden/vild_discriminator_call.txt");
+}
 
 }  // namespace
 }  // namespace vild::il

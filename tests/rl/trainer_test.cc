@@ -400,5 +400,61 @@ TEST(TrainerTest, MissingCheckpointIsNamed) {
   fs::remove_all(dir);
 }
 
+
+// Issue 32.2: a learner whose loss turns NaN at 3000 steps: the run stops with an error naming the column and the
+// step, and keeps the checkpoint of 2000 steps (the last good one).
+class NanAfter final : public RewardLearner {
+ public:
+  explicit NanAfter(int64_t step) : step_(step) {}
+  const std::string& name() const override { return name_; }
+  void Update(const Experience&, const LearnerContext& context) override { steps_ = context.env_steps; }
+  torch::Tensor Reward(const Experience& batch) override { return torch::zeros({batch.size()}); }
+  std::vector<std::string> MetricKeys() const override { return {"nan/disc_loss"}; }
+  Metrics LastMetrics() const override { return {{"nan/disc_loss", steps_ >= step_ ? NAN : 0.5}}; }
+  void Save(torch::serialize::OutputArchive&) const override {}
+  void Load(torch::serialize::InputArchive&) override {}
+
+ private:
+  std::string name_ = "nan";
+  int64_t step_ = 0, steps_ = 0;
+};
+
+TEST(TrainerTest, ANanLossAt3000StepsStopsNamingItAndKeepsTheCheckpointOf2000) {
+  const std::string dir = TempDir("nan");
+  NanAfter learner(3000);
+  auto t = MakeTrainer("trpo", 6000, dir);
+  t->set_reward_learner(&learner);
+  std::string error;
+  try {
+    t->Run();
+  } catch (const std::runtime_error& e) {
+    error = e.what();
+  }
+  EXPECT_NE(error.find("training diverged at step 3000: nan/disc_loss is nan"), std::string::npos) << error;
+  EXPECT_NE(error.find("the last good checkpoint, step 2000, is " + dir + "/checkpoint.pt"), std::string::npos) << error;
+  auto resumed = MakeTrainer("trpo", 6000, dir);
+  resumed->LoadCheckpoint(dir + "/checkpoint.pt");
+  EXPECT_EQ(resumed->steps(), 2000);
+  EXPECT_FALSE(fs::exists(dir + "/policy.pt")) << "a diverged run writes no final policy";
+  fs::remove_all(dir);
+}
+
+// Issue 32.5: a line cut short by a kill is dropped, the rest kept, and the file rewritten through a rename.
+TEST(TruncateCsvAfterTest, KeepsTheHeaderAndRowsUpTo200AndDropsACutShortLine) {
+  const std::string dir = TempDir("truncate");
+  fs::create_directories(dir);
+  const std::string path = dir + "/p.csv";
+  std::ofstream(path) << "steps,x\n100,1\n200,2\n300,3\n40";
+  ASSERT_TRUE(TruncateCsvAfter(path, 200, 1));
+  std::ifstream in(path);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(text, "steps,x\n100,1\n200,2\n");
+  EXPECT_FALSE(fs::exists(path + ".tmp"));
+  std::ofstream(dir + "/empty.csv").close();
+  EXPECT_FALSE(TruncateCsvAfter(dir + "/empty.csv", 200, 1)) << "a file without its header";
+  EXPECT_FALSE(TruncateCsvAfter(dir + "/missing.csv", 200, 1));
+  fs::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace vild::rl

@@ -101,14 +101,18 @@ TEST(TrpoTest, AcceptedStepHasKlAtMost1p5TimesMaxKl) {
   TrpoConfig cfg;
   Trpo trpo(env.spec(), cfg, 3);
   OnPolicyCollector collector(env, 3);
+  int accepted = 0;
   for (int it = 0; it < 5; ++it) {
     const TrpoMetrics m = trpo.Update(Collect(trpo, collector));
     if (m.step_fraction > 0) {
+      ++accepted;
       EXPECT_LE(m.kl, 1.5 * cfg.max_kl) << "iteration " << it;
       EXPECT_GT(m.kl, 0.0);
       EXPECT_GT(m.surrogate_after, m.surrogate_before);
     }
   }
+  // A line search that never accepts a step would pass the checks above vacuously (issue 32).
+  EXPECT_GE(accepted, 4) << "of 5 iterations on the point task, at least 4 take a step";
 }
 
 // Untrained, the greedy policy barely moves (return ~-40); a sign error or a broken gradient keeps it there or

@@ -42,8 +42,10 @@ struct ProgressInfo {
   bool has_eval = false;
 };
 
-// Keeps the header lines of a CSV file and the rows whose first column (total steps) is <= steps.
-void TruncateCsvAfter(const std::string& path, int64_t steps, int header_lines);
+// Keeps the header lines of a CSV file and the complete rows whose first column (total steps) is <= steps, rewriting
+// the file through a temporary and a rename. False (and nothing written) when the file is missing or shorter than
+// its header.
+bool TruncateCsvAfter(const std::string& path, int64_t steps, int header_lines);
 
 // A CSV written under another header (a run resumed by a binary that logs other columns): rewrites it under the
 // columns `keys` followed by its own columns that `keys` lacks, each value kept under its name. Returns that
@@ -85,6 +87,9 @@ class Trainer {
   void FinishEvaluation();
   Row MakeRow(const Metrics& train) const;
   void WriteRow(Row row);
+  void LoadCheckpointEntries(const std::string& path);  // LoadCheckpoint without its error translation
+  std::string ProgressHeader() const;  // progress.csv's header line
+  std::string MonitorHeader() const;   // monitor.csv's two header lines
 
   TrainerConfig config_;
   std::unique_ptr<Agent> agent_;
@@ -96,6 +101,7 @@ class Trainer {
   int64_t episodes_ = 0;
   int64_t next_eval_ = 0;
   int64_t next_checkpoint_ = 0;
+  int64_t last_checkpoint_ = -1;  // the step of the checkpoint on disk (-1: none yet)
   double elapsed_s_ = 0.0;  // training wall time before this process (resume) plus this process's
   double best_eval_ = -1e300;
   std::deque<double> recent_returns_;  // last 100 training episodes (rollout/ep_rew_mean)
