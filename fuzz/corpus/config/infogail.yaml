@@ -1,0 +1,23 @@
+# InfoGAIL run settings per env id, as configs/vild.yaml: `rl` picks the RL inner loop (configs/<rl>.yaml), the shared
+# discriminator keys sit under `disc:`. The paper's per-task settings (vild_method.md §1.11, §2.3): TRPO 5M steps on
+# the MuJoCo tasks and Pendulum, SAC 1M on Humanoid, PPO on LunarLander (no gradient penalty there).
+# InfoGAIL: GAIL plus a per-episode context (K = infogail.contexts) and its posterior; Humanoid uses the linear
+# (Wasserstein-style, bounded) variant as the paper did. `vild score` reports the mean over contexts and the best context.
+default:
+  rl: trpo
+  disc:
+    loss: log-sigmoid
+    updates: 5
+HalfCheetah-v2: {rl: trpo}
+Ant-v2: {rl: trpo}
+Walker2d-v2: {rl: trpo}
+Hopper-v2: {rl: trpo}
+Humanoid-v2:
+  rl: sac
+  disc:
+    loss: linear
+Pendulum-v0: {rl: trpo}
+LunarLanderContinuous-v2:
+  rl: ppo
+  disc:
+    negative_reward: true   # the reference's LunarLander runs (--bce_negative 1)
