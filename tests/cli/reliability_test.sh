@@ -121,7 +121,7 @@ OneProcessPerRunDirectory)
   # The lock dies with its process: after the kill -9 the run resumes.
   "$vild" rl --resume "$tmp/run" --steps 2000000 > "$tmp/second.log" 2>&1 &
   second=$!
-  sleep 2
+  for _ in $(seq 1 600); do grep -qE "resumed|error" "$tmp/second.log" && break; sleep 0.1; done  # slow under ASan
   kill "$second" 2>/dev/null; wait "$second" 2>/dev/null
   grep -q "in use" "$tmp/second.log" && fail "a killed run's directory stayed locked"
   grep -q "(resumed)" "$tmp/second.log" || fail "the run should resume after the kill: $(cat "$tmp/second.log")"
