@@ -48,8 +48,8 @@ else()
 endif()
 
 add_subdirectory(src)
-if(VILD_FUZZ)
-  add_subdirectory(fuzz)
+if(VILD_FUZZ OR VILD_BUILD_TESTS)
+  add_subdirectory(fuzz)  # the fuzzers, or (tests) their corpus replays
 endif()
 if(VILD_BUILD_CLI)
   add_subdirectory(tools)

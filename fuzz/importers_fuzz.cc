@@ -4,7 +4,14 @@
 #include <exception>
 
 #include "fuzz_input.h"
+#include "vild/data/dataset.h"
 #include "vild/data/importers.h"
+
+// In-process reads: a libhdf5 crash must reach the fuzzer, not a forked child (hdf5_isolation.h).
+extern "C" int LLVMFuzzerInitialize(int*, char***) {
+  vild::data::SetHdf5Isolation(false);
+  return 0;
+}
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size < 1) return 0;

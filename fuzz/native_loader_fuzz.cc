@@ -6,6 +6,12 @@
 #include "fuzz_input.h"
 #include "vild/data/dataset.h"
 
+// In-process reads: a libhdf5 crash must reach the fuzzer, not a forked child (hdf5_isolation.h).
+extern "C" int LLVMFuzzerInitialize(int*, char***) {
+  vild::data::SetHdf5Isolation(false);
+  return 0;
+}
+
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string path = vild::fuzz::WriteInput(data, size, "_native.h5");
   try {

@@ -33,6 +33,7 @@ add_library(vild_data
   core/stats.cc
   data/dataset.cc
   data/h5.cc
+  data/hdf5_isolation.cc
   data/native_io.cc
   data/import_common.cc
   data/import_vild.cc
@@ -45,6 +46,12 @@ add_library(vild_data
 target_include_directories(vild_data PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(vild_data PUBLIC vild_env PRIVATE vild_hdf5 nlohmann_json::nlohmann_json)
 vild_set_warnings(vild_data)
+
+# --- vild_exp: experiment grids (sweeps) run as `vild train` child processes; no LibTorch ---
+add_library(vild_exp exp/sweep.cc exp/sweep_runner.cc)
+target_include_directories(vild_exp PUBLIC ${PROJECT_SOURCE_DIR}/include)
+target_link_libraries(vild_exp PUBLIC vild_data PRIVATE nlohmann_json::nlohmann_json yaml-cpp)
+vild_set_warnings(vild_exp)
 
 # --- vild_learn: networks and RL (LibTorch). Torch's headers are heavy: one precompiled header for all. ---
 add_library(vild_learn

@@ -11,11 +11,13 @@ file(GLOB_RECURSE VILD_ENV_TEST_SOURCES CONFIGURE_DEPENDS
      ${CMAKE_CURRENT_SOURCE_DIR}/core/*_test.cc
      ${CMAKE_CURRENT_SOURCE_DIR}/env/*_test.cc
      ${CMAKE_CURRENT_SOURCE_DIR}/envs/*_test.cc
-     ${CMAKE_CURRENT_SOURCE_DIR}/data/*_test.cc)
+     ${CMAKE_CURRENT_SOURCE_DIR}/data/*_test.cc
+     ${CMAKE_CURRENT_SOURCE_DIR}/exp/*_test.cc)
 add_executable(vild_env_tests ${VILD_ENV_TEST_SOURCES})
 # vild_hdf5: the data tests write their own (also deliberately broken) files with the HDF5 C API.
-target_link_libraries(vild_env_tests PRIVATE vild_env vild_data vild_hdf5 GTest::gmock GTest::gtest GTest::gtest_main)
-target_compile_definitions(vild_env_tests PRIVATE VILD_GYM_ASSETS_DIR="${VILD_GYM_ASSETS_DIR}")
+target_link_libraries(vild_env_tests PRIVATE vild_env vild_data vild_exp vild_hdf5 GTest::gmock GTest::gtest GTest::gtest_main)
+target_compile_definitions(vild_env_tests PRIVATE VILD_GYM_ASSETS_DIR="${VILD_GYM_ASSETS_DIR}"
+                           VILD_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 vild_set_warnings(vild_env_tests)
 gtest_discover_tests(vild_env_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS env)
 
@@ -56,3 +58,18 @@ endif()
 add_test(NAME cli.VersionNamesLibTorch1p13BlasAndMalloc
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/version_test.sh $<TARGET_FILE:vild> ${VILD_EXPECTED_MALLOC})
 set_tests_properties(cli.VersionNamesLibTorch1p13BlasAndMalloc PROPERTIES LABELS cli)
+
+# `vild sweep` (issue 33): run, re-run, kill -9 and restart, a failing job, a bad grid.
+add_test(NAME cli.SweepRunsEachJobOnceAndResumesAfterKill9
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/sweep_test.sh $<TARGET_FILE:vild>)
+set_tests_properties(cli.SweepRunsEachJobOnceAndResumesAfterKill9 PROPERTIES LABELS cli TIMEOUT 600)
+
+# The fuzz targets replayed on their seed corpus (and the native loader on files that crash or hang libhdf5 in
+# process): no crash, no hang, no sanitizer report under scripts/sanitize.sh.
+add_test(NAME fuzz.ReplayNativeLoaderCorpusAndDamagedFiles
+         COMMAND fuzz_replay_native_loader ${PROJECT_SOURCE_DIR}/fuzz/corpus/native_loader
+                 ${CMAKE_CURRENT_SOURCE_DIR}/data/damaged)
+add_test(NAME fuzz.ReplayImportersCorpus COMMAND fuzz_replay_importers ${PROJECT_SOURCE_DIR}/fuzz/corpus/importers)
+add_test(NAME fuzz.ReplayConfigCorpus COMMAND fuzz_replay_config ${PROJECT_SOURCE_DIR}/fuzz/corpus/config)
+set_tests_properties(fuzz.ReplayNativeLoaderCorpusAndDamagedFiles fuzz.ReplayImportersCorpus fuzz.ReplayConfigCorpus
+                     PROPERTIES LABELS fuzz ENVIRONMENT "VILD_HDF5_TIMEOUT=5" TIMEOUT 120)

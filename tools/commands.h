@@ -19,5 +19,6 @@ CLI::App* DataCommand(CLI::App& app);
 void AddDataGenerateCommand(CLI::App& app);  // `vild data generate`
 void AddTrainCommand(CLI::App& app);
 void AddScoreCommand(CLI::App& app);  // `vild score RUN...`
+void AddSweepCommand(CLI::App& app);  // `vild sweep [GRID]`
 
 }  // namespace vild::cli

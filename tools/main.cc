@@ -27,6 +27,7 @@ int main(int argc, char** argv) {
   vild::cli::AddDataGenerateCommand(app);
   vild::cli::AddTrainCommand(app);
   vild::cli::AddScoreCommand(app);
+  vild::cli::AddSweepCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

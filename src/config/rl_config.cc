@@ -390,6 +390,11 @@ void ApplyOverride(RlRunConfig& config, const std::string& assignment) {
   config = std::move(updated);
 }
 
+std::string OverrideKey(const std::string& assignment) {
+  const size_t eq = assignment.find('=');
+  return eq == std::string::npos ? "" : Trim(assignment.substr(0, eq));
+}
+
 std::string ToYaml(const RlRunConfig& config) {
   RlRunConfig c = config;
   std::ostringstream out;

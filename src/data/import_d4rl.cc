@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <map>
 
+#include "hdf5_isolation.h"
 #include "import_common.h"
 
 namespace vild::data {
@@ -15,7 +16,9 @@ std::string IdName(double v) { return "id_" + import::Num(v); }
 
 }  // namespace
 
-ImportResult ImportD4rl(const std::string& file, const EnvTarget& env, const D4rlOptions& options) {
+namespace {
+
+ImportResult ImportInProcess(const std::string& file, const EnvTarget& env, const D4rlOptions& options) {
   const h5::File f = h5::File::Open(file);
   int64_t n = -1;
   const std::vector<float> obs = import::ReadMatrix(f, "observations", env.obs_dim, "obs_dim", env, n);
@@ -110,6 +113,12 @@ ImportResult ImportD4rl(const std::string& file, const EnvTarget& env, const D4r
   for (size_t k = 0; k < infos.size(); ++k) infos[k].true_mean_return = returns[k] / static_cast<double>(counts[k]);
   result.dataset = builder.Finish(std::move(infos), "d4rl:" + file, file);
   return result;
+}
+
+}  // namespace
+
+ImportResult ImportD4rl(const std::string& file, const EnvTarget& env, const D4rlOptions& options) {
+  return h5::ReadIsolated(file, [&] { return ImportInProcess(file, env, options); });
 }
 
 }  // namespace vild::data

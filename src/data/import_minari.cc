@@ -3,6 +3,7 @@
 #include <cstdlib>
 #include <filesystem>
 
+#include "hdf5_isolation.h"
 #include "import_common.h"
 
 namespace vild::data {
@@ -33,7 +34,9 @@ long long EpisodeNumber(const std::string& name) {
 
 }  // namespace
 
-ImportResult ImportMinari(const std::string& path, const EnvTarget& env, const MinariOptions& options) {
+namespace {
+
+ImportResult ImportInProcess(const std::string& path, const EnvTarget& env, const MinariOptions& options) {
   const std::string file = MainDataFile(path);
   const h5::File f = h5::File::Open(file);
   std::vector<std::pair<long long, std::string>> groups;
@@ -104,6 +107,12 @@ ImportResult ImportMinari(const std::string& path, const EnvTarget& env, const M
   }
   result.dataset = builder.Finish(std::move(infos), "minari:" + path, file);
   return result;
+}
+
+}  // namespace
+
+ImportResult ImportMinari(const std::string& path, const EnvTarget& env, const MinariOptions& options) {
+  return h5::ReadIsolated(path, [&] { return ImportInProcess(path, env, options); });
 }
 
 }  // namespace vild::data

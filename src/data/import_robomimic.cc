@@ -3,6 +3,7 @@
 #include <cstdlib>
 #include <map>
 
+#include "hdf5_isolation.h"
 #include "import_common.h"
 
 namespace vild::data {
@@ -78,7 +79,9 @@ std::vector<float> ConcatObs(const h5::File& f, const std::string& group, const 
 
 }  // namespace
 
-ImportResult ImportRobomimic(const std::string& file, const EnvTarget& env, const RobomimicOptions& options) {
+namespace {
+
+ImportResult ImportInProcess(const std::string& file, const EnvTarget& env, const RobomimicOptions& options) {
   const h5::File f = h5::File::Open(file);
   if (!f.IsGroup("data")) Fail(file, "data: missing group (not a robomimic file)");
   std::vector<std::string> demos;
@@ -199,6 +202,12 @@ ImportResult ImportRobomimic(const std::string& file, const EnvTarget& env, cons
   }
   result.dataset = builder.Finish(std::move(infos), "robomimic:" + file, file);
   return result;
+}
+
+}  // namespace
+
+ImportResult ImportRobomimic(const std::string& file, const EnvTarget& env, const RobomimicOptions& options) {
+  return h5::ReadIsolated(file, [&] { return ImportInProcess(file, env, options); });
 }
 
 }  // namespace vild::data

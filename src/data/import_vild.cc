@@ -3,6 +3,7 @@
 #include <cmath>
 #include <regex>
 
+#include "hdf5_isolation.h"
 #include "import_common.h"
 
 namespace vild::data {
@@ -68,7 +69,7 @@ ImportResult ImportVildH5(const std::vector<std::string>& files, const EnvTarget
   std::vector<VildFile> data;
   bool all_rewards = true;
   for (const std::string& path : files) {
-    data.push_back(ReadVildFile(path, env));
+    data.push_back(h5::ReadIsolated(path, [&] { return ReadVildFile(path, env); }));
     all_rewards = all_rewards && !data.back().rewards.empty();
   }
   ImportResult result;

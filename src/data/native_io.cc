@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "h5.h"
+#include "hdf5_isolation.h"
 #include "vild/data/dataset.h"
 #include "vild/env/registry.h"
 
@@ -169,7 +170,9 @@ void SaveDataset(const Dataset& dataset, const std::string& path) {
   }
 }
 
-Dataset LoadDataset(const std::string& path) {
+namespace {
+
+Dataset LoadInProcess(const std::string& path) {
   const h5::File f = h5::File::Open(path);
   const std::optional<std::string> format = f.ReadStringAttribute("/", "format");
   if (!format) {
@@ -225,6 +228,12 @@ Dataset LoadDataset(const std::string& path) {
     d.ValidateFor(spec.id, spec.obs_dim(), spec.act_dim(), path);
   }
   return d;
+}
+
+}  // namespace
+
+Dataset LoadDataset(const std::string& path) {
+  return h5::ReadIsolated(path, [&] { return LoadInProcess(path); });
 }
 
 }  // namespace vild::data

@@ -50,7 +50,7 @@ config::RlRunConfig ResolveConfig(const RunRequest& req, bool resume, std::strin
   if (resume) {  // the run goes on as it started (bit-identically); only its length may grow
     const int64_t planned = cfg.trainer.total_steps;
     for (const std::string& o : req.overrides) {
-      if (o.substr(0, o.find('=')) != "steps") {
+      if (config::OverrideKey(o) != "steps") {
         throw std::invalid_argument("--resume " + *out + " continues the run with its own config.yaml; only --steps " +
                                     "can change (to extend it), not '" + o + "'");
       }

@@ -92,6 +92,12 @@ TEST(RlConfigTest, UnknownAlgoIsNamed) {
             std::string::npos);
 }
 
+TEST(RlConfigTest, OverrideKeyIsTheTrimmedKeyApplyOverrideSets) {
+  EXPECT_EQ(OverrideKey(" steps = 5000"), "steps");
+  EXPECT_EQ(OverrideKey("disc.gp_lambda=5"), "disc.gp_lambda");
+  EXPECT_EQ(OverrideKey("steps"), "");
+}
+
 TEST(RlConfigTest, YamlDumpRoundTrips) {
   RlRunConfig c = LoadRlConfig(WriteFile("vild_cfg5.yaml", "default:\n  clip: 0.3\n"), "ppo", "Pendulum-v0");
   c.seed = 9;

@@ -45,6 +45,8 @@ RlRunConfig LoadMethodConfig(const std::string& method, const std::string& metho
 // Applies "key=value" (the algorithm's field names, or trainer keys steps / eval_every / eval_episodes /
 // checkpoint_every, or inertia); throws std::invalid_argument naming the key or value.
 void ApplyOverride(RlRunConfig& config, const std::string& assignment);
+// The key ApplyOverride sets for "key=value" (trimmed), or "" when the assignment has no '='.
+std::string OverrideKey(const std::string& assignment);
 // The resolved configuration as YAML (written into the run directory).
 std::string ToYaml(const RlRunConfig& config);
 // Parses a YAML dump written by ToYaml back (used by --resume).

@@ -105,4 +105,10 @@ void SaveDataset(const Dataset& dataset, const std::string& path);
 // Loads and validates; every error names the file, the dataset and the index.
 Dataset LoadDataset(const std::string& path);
 
+// HDF5 files (LoadDataset and the importers) are read in a forked child first, so that a damaged file that
+// crashes or hangs libhdf5 ends in a DatasetError naming it instead of taking this process down
+// (docs/reliability.md). On by default; off also with VILD_HDF5_IN_PROCESS=1. The fuzz targets turn it off.
+void SetHdf5Isolation(bool enabled);
+bool Hdf5IsolationEnabled();
+
 }  // namespace vild::data

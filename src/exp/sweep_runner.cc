@@ -1,0 +1,192 @@
+// RunSweep: the jobs of a grid as child processes of the `vild` binary, N at a time (vild/exp/sweep.h).
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/prctl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstring>
+#include <deque>
+#include <filesystem>
+#include <map>
+#include <stdexcept>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "vild/core/files.h"
+#include "vild/exp/sweep.h"
+
+namespace vild::exp {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// Starts `exe args...` with stdout and stderr appended to `log` (truncated when `fresh`). The child dies with
+// this process (PR_SET_PDEATHSIG), so a killed sweep leaves no orphan writing into a run directory.
+pid_t Spawn(const std::string& exe, const std::vector<std::string>& args, const std::string& log, bool fresh) {
+  fs::create_directories(fs::path(log).parent_path());
+  const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_CLOEXEC | (fresh ? O_TRUNC : O_APPEND), 0644);
+  if (fd < 0) throw std::runtime_error("cannot create " + log + ": " + std::strerror(errno));
+  std::vector<std::string> argv_s = {exe};
+  argv_s.insert(argv_s.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (std::string& a : argv_s) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  const pid_t parent = ::getpid();
+  const pid_t pid = ::fork();
+  if (pid < 0) {
+    ::close(fd);
+    throw std::runtime_error(std::string("cannot start a job: fork: ") + std::strerror(errno));
+  }
+  if (pid == 0) {
+    ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+    if (::getppid() != parent) ::_exit(127);  // the sweep died before prctl took effect
+    ::dup2(fd, STDOUT_FILENO);
+    ::dup2(fd, STDERR_FILENO);
+    ::execv(exe.c_str(), argv.data());
+    const std::string msg = "vild: error: cannot run " + exe + ": " + std::strerror(errno) + "\n";
+    [[maybe_unused]] const ssize_t n = ::write(STDERR_FILENO, msg.data(), msg.size());
+    ::_exit(127);
+  }
+  ::close(fd);
+  return pid;
+}
+
+std::string JoinArgs(const std::vector<std::string>& args) {
+  std::string s;
+  for (const std::string& a : args) s += (s.empty() ? "" : " ") + a;
+  return s;
+}
+
+void WriteSweepJson(const SweepGrid& grid, const std::vector<SweepJob>& jobs) {
+  nlohmann::json j;
+  j["format"] = "vild-sweep";
+  j["format_version"] = 1;
+  j["data_dir"] = grid.data_dir;
+  j["steps"] = grid.steps ? nlohmann::json(*grid.steps) : nlohmann::json(nullptr);  // null: the configs' budgets
+  for (const SweepMethod& m : grid.methods) j["methods"].push_back({{"name", m.name}, {"algo", m.algo}, {"set", m.overrides}});
+  for (const SweepTask& t : grid.tasks) j["tasks"].push_back({{"env", t.env}, {"noise", t.noise}});
+  j["seeds"] = grid.seeds;
+  for (const SweepJob& job : jobs) {
+    j["jobs"].push_back({{"id", job.id}, {"env", job.env}, {"noise", job.noise}, {"method", job.method},
+                         {"seed", job.seed}, {"demos", job.demos}});
+  }
+  WriteTextAtomically((fs::path(grid.out_dir) / "sweep.json").string(), j.dump(1) + "\n");
+}
+
+// Waits for `pid`; true when it exited with status 0.
+bool Wait(pid_t pid) {
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  return WIFEXITED(status) && WEXITSTATUS(status) == 0;
+}
+
+}  // namespace
+
+SweepSummary RunSweep(const SweepGrid& grid, const SweepOptions& options, const SweepStatusSink& status) {
+  grid.Validate("sweep");
+  if (options.vild_exe.empty()) throw std::invalid_argument("sweep: no vild binary to run the jobs with");
+  const int slots = std::max(1, options.jobs);
+  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int threads = options.threads_per_job > 0 ? options.threads_per_job : std::max(1, cores / slots);
+  const std::vector<SweepJob> jobs = ExpandJobs(grid);
+  fs::create_directories(grid.out_dir);
+  WriteSweepJson(grid, jobs);
+  const auto start = std::chrono::steady_clock::now();
+  const auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
+
+  std::vector<JobStatus> st(jobs.size());
+  for (size_t i = 0; i < jobs.size(); ++i) st[i] = ReadJobStatus(jobs[i]);
+  const auto report = [&] {
+    if (status) status(jobs, st, elapsed());
+  };
+
+  // Datasets first, one at a time (each is a minute or so); a set that cannot be made fails its jobs.
+  std::map<std::string, std::string> data_error;  // dataset path -> error
+  for (const DataJob& d : ExpandData(grid)) {
+    if (fs::exists(d.path)) continue;
+    bool needed = false;
+    for (size_t i = 0; i < jobs.size(); ++i) needed |= jobs[i].demos == d.path && st[i].state != JobState::kDone;
+    if (!needed) continue;
+    const std::string log = (fs::path(grid.out_dir) / "data" / (d.env + "_" + d.noise + ".log")).string();
+    report();
+    std::error_code ec;
+    fs::create_directories(fs::path(d.path).parent_path(), ec);
+    const pid_t pid = Spawn(options.vild_exe, d.generate, log, true);
+    if (!Wait(pid) || !fs::exists(d.path)) {
+      const std::string why = LastErrorLine(log);
+      data_error[d.path] = "dataset " + d.path + " could not be generated (`vild " + JoinArgs(d.generate) + "`" +
+                           (why.empty() ? ", log " + log : ": " + why) + ")";
+    }
+  }
+
+  std::deque<size_t> queue;
+  for (size_t i = 0; i < jobs.size(); ++i) {
+    if (st[i].state == JobState::kDone || st[i].state == JobState::kRunning) continue;
+    if (data_error.count(jobs[i].demos)) {
+      st[i].state = JobState::kFailed;
+      st[i].error = data_error[jobs[i].demos];
+      continue;
+    }
+    queue.push_back(i);
+  }
+  SweepSummary summary;
+  std::map<pid_t, size_t> running;
+  auto last_report = std::chrono::steady_clock::now() - std::chrono::hours(1);
+  while (!queue.empty() || !running.empty()) {
+    while (!queue.empty() && static_cast<int>(running.size()) < slots) {
+      const size_t i = queue.front();
+      queue.pop_front();
+      const SweepJob& job = jobs[i];
+      const bool resume = fs::exists(job.run_dir + "/checkpoint.pt");
+      if (!resume && fs::exists(job.run_dir)) fs::remove_all(job.run_dir);  // no checkpoint: nothing to keep
+      running[Spawn(options.vild_exe, TrainArgs(job, grid, threads, resume), job.log, !resume)] = i;
+      st[i] = JobStatus{JobState::kRunning, st[i].steps, st[i].total_steps, st[i].last_eval, ""};
+      ++summary.started;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    for (auto it = running.begin(); it != running.end();) {
+      int wstatus = 0;
+      const pid_t r = ::waitpid(it->first, &wstatus, WNOHANG);
+      if (r == 0 || (r < 0 && errno == EINTR)) {
+        ++it;
+        continue;
+      }
+      const size_t i = it->second;
+      st[i] = ReadJobStatus(jobs[i], /*probe_lock=*/false);  // its process is gone
+      const bool ok = r == it->first && WIFEXITED(wstatus) && WEXITSTATUS(wstatus) == 0;
+      if (!ok || st[i].state != JobState::kDone) {
+        st[i].state = JobState::kFailed;
+        if (st[i].error.empty()) {
+          st[i].error = WIFSIGNALED(wstatus) ? "killed by signal " + std::to_string(WTERMSIG(wstatus))
+                                             : "exited with status " + std::to_string(WEXITSTATUS(wstatus)) +
+                                                   " (log " + jobs[i].log + ")";
+        }
+      }
+      it = running.erase(it);
+      last_report = std::chrono::steady_clock::now() - std::chrono::hours(1);  // report each change at once
+    }
+    if (std::chrono::duration<double>(std::chrono::steady_clock::now() - last_report).count() >= options.status_every) {
+      for (const auto& [pid, i] : running) {
+        const JobStatus now = ReadJobStatus(jobs[i], /*probe_lock=*/false);  // a probe could fail its start
+        st[i].steps = now.steps;
+        st[i].total_steps = now.total_steps;
+        st[i].last_eval = now.last_eval;
+      }
+      report();
+      last_report = std::chrono::steady_clock::now();
+    }
+  }
+  for (const JobStatus& s : st) {
+    summary.done += s.state == JobState::kDone;
+    summary.failed += s.state == JobState::kFailed;
+  }
+  report();
+  return summary;
+}
+
+}  // namespace vild::exp
