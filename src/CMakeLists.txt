@@ -48,7 +48,7 @@ target_link_libraries(vild_data PUBLIC vild_env PRIVATE vild_hdf5 nlohmann_json:
 vild_set_warnings(vild_data)
 
 # --- vild_exp: experiment grids (sweeps) run as `vild train` child processes; no LibTorch ---
-add_library(vild_exp exp/sweep.cc exp/sweep_runner.cc)
+add_library(vild_exp exp/sweep.cc exp/sweep_runner.cc exp/table.cc)
 target_include_directories(vild_exp PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(vild_exp PUBLIC vild_data PRIVATE nlohmann_json::nlohmann_json yaml-cpp)
 vild_set_warnings(vild_exp)

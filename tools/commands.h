@@ -20,5 +20,6 @@ void AddDataGenerateCommand(CLI::App& app);  // `vild data generate`
 void AddTrainCommand(CLI::App& app);
 void AddScoreCommand(CLI::App& app);  // `vild score RUN...`
 void AddSweepCommand(CLI::App& app);  // `vild sweep [GRID]`
+void AddTableCommand(CLI::App& app);  // `vild table RUNS...`
 
 }  // namespace vild::cli

@@ -28,6 +28,7 @@ int main(int argc, char** argv) {
   vild::cli::AddTrainCommand(app);
   vild::cli::AddScoreCommand(app);
   vild::cli::AddSweepCommand(app);
+  vild::cli::AddTableCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

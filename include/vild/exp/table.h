@@ -1,0 +1,84 @@
+#pragma once
+// Table 3 from run directories: per task, noise type and method the paper's score (each run's mean of its last
+// 100 evaluations, then mean and standard error over seeds), bold for the best and every method a two-sample
+// t-test at 1 % cannot tell from it (the paper's rule, vild_method.md §1.11), the paper's numbers beside ours,
+// and each cell's count of runs finished, running, failed and missing. Markdown and CSV.
+
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <tuple>
+#include <vector>
+
+#include "vild/core/stats.h"
+#include "vild/exp/sweep.h"
+
+namespace vild::exp {
+
+// One run directory, read from its config.yaml and progress.csv (and the sweep's job list when in a sweep).
+struct RunRecord {
+  std::string dir;
+  std::string env, noise, method;  // noise from the sweep, else from the dataset's file name ("" when unknown)
+  uint64_t seed = 0;
+  JobState state = JobState::kPending;  // kDone: report.json written
+  int64_t steps = 0;                    // logged so far
+  int64_t planned_steps = 0;            // config.yaml's
+  size_t evals = 0;
+  double score = 0.0;                      // mean of the last `last` evaluations (NaN: none)
+  std::optional<double> best_context;      // InfoGAIL: the best context's last-`last` mean
+};
+
+// The runs under `paths`: a sweep directory (its sweep.json lists the jobs, missing ones included as kPending),
+// a run directory (config.yaml), or any directory holding either (searched recursively). `last`: evaluations
+// per score (100, the paper's).
+std::vector<RunRecord> CollectRuns(const std::vector<std::string>& paths, int last = 100);
+
+// The paper's budget for a task and method (vild_method.md §1.11): 1M steps for Humanoid's SAC and for the
+// offline methods' gradient steps, 5M otherwise. A run planned for fewer is labelled scaled.
+int64_t PaperBudget(const std::string& env, const std::string& method);
+
+struct PaperScore {
+  double mean = 0.0;
+  double se = 0.0;
+};
+using CellKey = std::tuple<std::string, std::string, std::string>;  // env, noise, method
+// configs/sweeps/table3_paper.csv: env,noise,method,mean,se ('#' comments).
+std::map<CellKey, PaperScore> LoadPaperScores(const std::string& path);
+
+enum class TTest { kStudent, kWelch };
+
+struct TableOptions {
+  bool partial = false;      // also score runs still running or interrupted (labelled)
+  TTest test = TTest::kStudent;
+  double alpha = 0.01;       // bold: p > alpha against the best
+  std::map<CellKey, PaperScore> paper;
+};
+
+struct Cell {
+  std::string env, noise, method;
+  std::vector<double> scores;  // per seed, of the runs scored
+  MeanSe ours;
+  int done = 0, running = 0, failed = 0, missing = 0;
+  bool bold = false;
+  double p_vs_best = 0.0;  // NaN for the best itself or too few seeds
+  int64_t planned_steps = 0;  // the largest planned budget of its runs
+  bool scaled = false;        // planned below the paper's budget
+  std::optional<PaperScore> paper;
+};
+
+struct Table {
+  std::vector<std::pair<std::string, std::string>> tasks;  // (env, noise) in first-seen order
+  std::vector<std::string> methods;                        // first-seen order; InfoGAIL adds "infogail-best"
+  std::map<CellKey, Cell> cells;
+  TTest test = TTest::kStudent;
+  double alpha = 0.01;
+};
+
+Table BuildTable(const std::vector<RunRecord>& runs, const TableOptions& options);
+// One Markdown table per noise type: methods as rows, per task our "mean (SE)" and the paper's.
+std::string TableMarkdown(const Table& table);
+// One row per cell: env,noise,method,runs,running,failed,missing,mean,se,bold,p_vs_best,steps,scaled,paper_mean,paper_se
+std::string TableCsv(const Table& table);
+
+}  // namespace vild::exp

@@ -1,0 +1,395 @@
+// Table 3 from run directories (vild/exp/table.h).
+#include "vild/exp/table.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+#include <nlohmann/json.hpp>
+#include <yaml-cpp/yaml.h>
+
+#include "vild/core/csv.h"
+
+namespace vild::exp {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+double MeanOfLastN(const std::vector<double>& v, int last) {
+  if (v.empty()) return NAN;
+  const size_t n = std::min(v.size(), static_cast<size_t>(std::max(last, 1)));
+  double sum = 0.0;
+  for (size_t i = v.size() - n; i < v.size(); ++i) sum += v[i];
+  return sum / static_cast<double>(n);
+}
+
+// Each run's score from its progress.csv: evaluations (eval/mean_reward) and InfoGAIL's per-context columns.
+void ReadScores(const std::string& progress, int last, RunRecord* r) {
+  std::ifstream in(progress);
+  std::string line;
+  if (!std::getline(in, line)) {
+    r->score = NAN;
+    return;
+  }
+  const std::vector<std::string> header = SplitCsvLine(line);
+  int eval_col = -1, steps_col = -1;
+  std::vector<int> context_cols;
+  for (size_t i = 0; i < header.size(); ++i) {
+    if (header[i] == "eval/mean_reward") eval_col = static_cast<int>(i);
+    if (header[i] == "time/total_timesteps") steps_col = static_cast<int>(i);
+    if (header[i].rfind("eval/context_", 0) == 0) context_cols.push_back(static_cast<int>(i));
+  }
+  std::vector<double> evals;
+  std::vector<std::vector<double>> contexts(context_cols.size());
+  while (std::getline(in, line)) {
+    const std::vector<std::string> cells = SplitCsvLine(line);
+    if (cells.size() != header.size()) continue;  // cut short by a kill
+    try {
+      if (steps_col >= 0 && !cells[steps_col].empty()) r->steps = std::stoll(cells[steps_col]);
+      if (eval_col >= 0 && !cells[eval_col].empty()) evals.push_back(std::stod(cells[eval_col]));
+      for (size_t c = 0; c < context_cols.size(); ++c) {
+        if (!cells[context_cols[c]].empty()) contexts[c].push_back(std::stod(cells[context_cols[c]]));
+      }
+    } catch (const std::exception&) {
+    }
+  }
+  r->evals = evals.size();
+  r->score = MeanOfLastN(evals, last);
+  for (const std::vector<double>& c : contexts) {
+    if (c.empty()) continue;
+    const double m = MeanOfLastN(c, last);
+    if (!r->best_context || m > *r->best_context) r->best_context = m;
+  }
+}
+
+std::string NoiseFromPath(const std::string& demos) {
+  const std::string stem = fs::path(demos).stem().string();
+  for (const char* n : {"gaussian", "tsd", "pd-gain"}) {
+    const std::string suffix = std::string("_") + n;
+    if (stem.size() >= suffix.size() && stem.compare(stem.size() - suffix.size(), suffix.size(), suffix) == 0) return n;
+  }
+  return "";
+}
+
+JobState StateOf(const std::string& dir) {
+  SweepJob job;
+  job.run_dir = dir;
+  job.log = dir + ".log";
+  return ReadJobStatus(job).state;
+}
+
+RunRecord ReadPlainRun(const std::string& dir, int last) {
+  RunRecord r;
+  r.dir = dir;
+  YAML::Node c;
+  try {
+    c = YAML::LoadFile(dir + "/config.yaml");
+  } catch (const YAML::Exception& e) {
+    throw std::invalid_argument(dir + "/config.yaml: cannot read: " + e.what());
+  }
+  const auto get = [&](const char* key) { return c[key] && c[key].IsScalar() ? c[key].as<std::string>() : std::string(); };
+  r.env = get("env");
+  r.method = get("il").empty() ? get("algo") : get("il");
+  if (r.method == "vild" && get("vild.importance_sampling") == "none") r.method = "vild-nois";
+  try {
+    r.seed = std::stoull(get("seed"));
+    r.planned_steps = std::stoll(get("steps"));
+  } catch (const std::exception&) {
+  }
+  r.noise = NoiseFromPath(get("demos"));
+  r.state = StateOf(dir);
+  ReadScores(dir + "/progress.csv", last, &r);
+  return r;
+}
+
+void CollectSweep(const fs::path& root, int last, std::vector<RunRecord>* out) {
+  nlohmann::json j;
+  try {
+    std::ifstream in(root / "sweep.json");
+    j = nlohmann::json::parse(in);
+  } catch (const std::exception& e) {
+    throw std::invalid_argument((root / "sweep.json").string() + ": cannot read: " + e.what());
+  }
+  if (!j.contains("jobs") || !j["jobs"].is_array()) throw std::invalid_argument((root / "sweep.json").string() + ": no jobs");
+  for (const auto& job : j["jobs"]) {
+    const fs::path dir = root / job.value("id", std::string());
+    RunRecord r;
+    if (fs::exists(dir / "config.yaml")) {
+      r = ReadPlainRun(dir.string(), last);
+    } else {
+      r.dir = dir.string();
+      r.state = StateOf(dir.string());  // pending (missing) or failed before it wrote anything
+      r.score = NAN;
+    }
+    r.env = job.value("env", r.env);  // the sweep's labels win: its method names tell apart variants of an algo
+    r.noise = job.value("noise", r.noise);
+    r.method = job.value("method", r.method);
+    r.seed = job.value("seed", r.seed);
+    out->push_back(std::move(r));
+  }
+}
+
+void Collect(const fs::path& path, int last, std::vector<RunRecord>* out) {
+  if (fs::exists(path / "sweep.json")) return CollectSweep(path, last, out);
+  if (fs::exists(path / "config.yaml")) {
+    out->push_back(ReadPlainRun(path.string(), last));
+    return;
+  }
+  std::vector<fs::path> children;
+  for (const auto& e : fs::directory_iterator(path)) {
+    if (e.is_directory() && e.path().filename().string()[0] != '.') children.push_back(e.path());
+  }
+  std::sort(children.begin(), children.end());
+  for (const fs::path& c : children) Collect(c, last, out);
+}
+
+std::string Fixed(double v, int digits = 0) {
+  if (!std::isfinite(v)) return "–";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
+  std::string s = buf;
+  if (s == "-0") s = "0";
+  if (!s.empty() && s[0] == '-') s = "−" + s.substr(1);  // a real minus sign, as the paper prints
+  return s;
+}
+
+// Digits for a score: the paper prints whole numbers; Pendulum-scale rewards too; keep one decimal below 100.
+int DigitsFor(double mean) { return std::isfinite(mean) && std::abs(mean) < 100 ? 1 : 0; }
+
+std::string NoiseTitle(const std::string& noise) {
+  if (noise == "gaussian") return "Gaussian noise";
+  if (noise == "tsd") return "TSD noise";
+  if (noise == "pd-gain") return "PD-gain noise";
+  return noise.empty() ? "unknown noise" : noise + " noise";
+}
+
+// The paper's row order and names (Table 3); other methods follow in first-seen order under their own names.
+const std::vector<std::pair<std::string, std::string>>& PaperRows() {
+  static const std::vector<std::pair<std::string, std::string>> rows = {
+      {"vild", "VILD (IS)"}, {"vild-nois", "VILD (w/o IS)"}, {"meirl", "MaxEnt-IRL"}, {"airl", "AIRL"},
+      {"gail", "GAIL"}, {"vail", "VAIL"}, {"infogail", "InfoGAIL (mean ctx)"}, {"infogail-best", "InfoGAIL (best ctx)"},
+      {"bc", "BC"}, {"bcd", "BC-D"}, {"coteaching", "Co-teaching"}};
+  return rows;
+}
+
+std::string DisplayName(const std::string& method) {
+  for (const auto& [id, name] : PaperRows()) {
+    if (id == method) return name;
+  }
+  return method;
+}
+
+}  // namespace
+
+std::vector<RunRecord> CollectRuns(const std::vector<std::string>& paths, int last) {
+  std::vector<RunRecord> out;
+  for (const std::string& p : paths) {
+    if (!fs::is_directory(p)) throw std::invalid_argument(p + ": not a run or sweep directory");
+    const size_t before = out.size();
+    Collect(p, last, &out);
+    if (out.size() == before) throw std::invalid_argument(p + ": holds no run (no config.yaml or sweep.json under it)");
+  }
+  return out;
+}
+
+int64_t PaperBudget(const std::string& env, const std::string& method) {
+  if (method == "bc" || method == "bcd" || method == "coteaching") return 1000000;
+  if (env == "Humanoid-v2") return 1000000;
+  return 5000000;
+}
+
+std::map<CellKey, PaperScore> LoadPaperScores(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::invalid_argument(path + ": cannot read the paper's scores");
+  std::map<CellKey, PaperScore> out;
+  std::string line;
+  int row = 0;
+  bool header = true;
+  while (std::getline(in, line)) {
+    ++row;
+    if (line.empty() || line[0] == '#') continue;
+    if (header) {
+      header = false;
+      continue;
+    }
+    const std::vector<std::string> c = SplitCsvLine(line);
+    if (c.size() != 5) throw std::invalid_argument(path + ": line " + std::to_string(row) + ": expected env,noise,method,mean,se");
+    try {
+      out[{c[0], c[1], c[2]}] = {std::stod(c[3]), std::stod(c[4])};
+    } catch (const std::exception&) {
+      throw std::invalid_argument(path + ": line " + std::to_string(row) + ": mean '" + c[3] + "' or se '" + c[4] +
+                                  "' is not a number");
+    }
+  }
+  return out;
+}
+
+Table BuildTable(const std::vector<RunRecord>& runs, const TableOptions& options) {
+  Table t;
+  t.test = options.test;
+  t.alpha = options.alpha;
+  std::set<std::pair<std::string, std::string>> seen_tasks;
+  std::set<std::string> seen_methods;
+  const auto cell = [&](const RunRecord& r, const std::string& method) -> Cell& {
+    if (seen_tasks.insert({r.env, r.noise}).second) t.tasks.emplace_back(r.env, r.noise);
+    if (seen_methods.insert(method).second) t.methods.push_back(method);
+    Cell& c = t.cells[{r.env, r.noise, method}];
+    c.env = r.env;
+    c.noise = r.noise;
+    c.method = method;
+    return c;
+  };
+  for (const RunRecord& r : runs) {
+    std::vector<std::pair<std::string, std::optional<double>>> entries = {{r.method, r.score}};
+    if (r.best_context) entries.emplace_back(r.method + "-best", r.best_context);
+    for (const auto& [method, score] : entries) {
+      Cell& c = cell(r, method);
+      const bool scorable = std::isfinite(score.value_or(NAN)) &&
+                            (r.state == JobState::kDone ||
+                             (options.partial && (r.state == JobState::kRunning || r.state == JobState::kInterrupted)));
+      if (scorable) {
+        c.scores.push_back(*score);
+        ++c.done;
+        if (r.state != JobState::kDone) ++c.running;  // partial: counted in both, labelled
+      } else if (r.state == JobState::kFailed) {
+        ++c.failed;
+      } else if (r.state == JobState::kRunning || r.state == JobState::kInterrupted) {
+        ++c.running;
+      } else {
+        ++c.missing;
+      }
+      c.planned_steps = std::max(c.planned_steps, r.planned_steps);
+    }
+  }
+  std::vector<std::string> ordered;  // the paper's rows first, in its order
+  for (const auto& [id, name] : PaperRows()) {
+    if (seen_methods.count(id)) ordered.push_back(id);
+  }
+  for (const std::string& m : t.methods) {
+    if (std::find(ordered.begin(), ordered.end(), m) == ordered.end()) ordered.push_back(m);
+  }
+  t.methods = ordered;
+  for (auto& [key, c] : t.cells) {
+    c.ours = MeanAndStandardError(c.scores);
+    c.scaled = c.planned_steps > 0 && c.planned_steps < PaperBudget(c.env, c.method == "infogail-best" ? "infogail" : c.method);
+    const auto p = options.paper.find(key);
+    if (p != options.paper.end()) c.paper = p->second;
+  }
+  // Bold: per task, the best mean, and every method whose seeds a t-test cannot tell from the best's at alpha.
+  for (const auto& [env, noise] : t.tasks) {
+    const Cell* best = nullptr;
+    for (const std::string& m : t.methods) {
+      const auto it = t.cells.find({env, noise, m});
+      if (it == t.cells.end() || it->second.scores.empty()) continue;
+      if (best == nullptr || it->second.ours.mean > best->ours.mean) best = &it->second;
+    }
+    for (const std::string& m : t.methods) {
+      const auto it = t.cells.find({env, noise, m});
+      if (it == t.cells.end() || it->second.scores.empty()) continue;
+      Cell& c = it->second;
+      if (&c == best) {
+        c.bold = true;
+        c.p_vs_best = NAN;
+        continue;
+      }
+      c.p_vs_best = options.test == TTest::kWelch ? WelchTTestP(c.scores, best->scores) : StudentTTestP(c.scores, best->scores);
+      c.bold = std::isfinite(c.p_vs_best) && c.p_vs_best > options.alpha;
+    }
+  }
+  return t;
+}
+
+std::string TableMarkdown(const Table& t) {
+  std::ostringstream out;
+  std::vector<std::string> noises;
+  for (const auto& [env, noise] : t.tasks) {
+    if (std::find(noises.begin(), noises.end(), noise) == noises.end()) noises.push_back(noise);
+  }
+  bool any_scaled = false, any_partial = false, has_paper = false;
+  for (const auto& [key, c] : t.cells) has_paper |= c.paper.has_value();
+  for (const std::string& noise : noises) {
+    std::vector<std::string> envs;
+    for (const auto& [env, n] : t.tasks) {
+      if (n == noise) envs.push_back(env);
+    }
+    out << "| " << NoiseTitle(noise) << " |";
+    for (const std::string& e : envs) out << " " << e << (has_paper ? " | paper |" : " |");
+    out << "\n|---|";
+    for (size_t i = 0; i < envs.size(); ++i) out << (has_paper ? "---|---|" : "---|");
+    out << "\n";
+    for (const std::string& m : t.methods) {
+      bool any = false;
+      for (const std::string& e : envs) any |= t.cells.count({e, noise, m}) > 0;
+      if (!any) continue;
+      out << "| " << DisplayName(m) << " |";
+      for (const std::string& e : envs) {
+        const auto it = t.cells.find({e, noise, m});
+        std::string ours = " ";
+        std::string paper = " ";
+        if (it != t.cells.end()) {
+          const Cell& c = it->second;
+          const int d = DigitsFor(c.ours.mean);
+          if (!c.scores.empty()) {
+            ours = Fixed(c.ours.mean, d) + " (" + Fixed(c.ours.se, d) + ")";
+            if (c.bold) ours = "**" + ours + "**";
+          } else {
+            ours = "–";
+          }
+          std::string counts = std::to_string(c.done);
+          if (c.running) counts += ", " + std::to_string(c.running) + " running";
+          if (c.failed) counts += ", " + std::to_string(c.failed) + " failed";
+          if (c.missing) counts += ", " + std::to_string(c.missing) + " missing";
+          ours += " [" + counts + "]";
+          if (c.scaled) {
+            ours += " †";
+            any_scaled = true;
+          }
+          any_partial |= c.running > 0;
+          if (c.paper) paper = Fixed(c.paper->mean, DigitsFor(c.paper->mean)) + " (" + Fixed(c.paper->se, DigitsFor(c.paper->mean)) + ")";
+        }
+        out << " " << ours << (has_paper ? " | " + paper : std::string()) << " |";
+      }
+      out << "\n";
+    }
+    out << "\n";
+  }
+  out << "Mean (standard error) over seeds of each run's mean of its last 100 evaluations; [n] runs scored. Bold: the "
+         "best and every method a two-sample "
+      << (t.test == TTest::kWelch ? "Welch" : "Student (pooled-variance)") << " t-test cannot tell from it at p > "
+      << t.alpha << ".";
+  if (any_scaled) out << " †: a scaled budget, below the paper's (5M steps; 1M for Humanoid's SAC and the offline methods).";
+  if (any_partial) out << " Runs still running are counted as such.";
+  out << "\n";
+  return out.str();
+}
+
+std::string TableCsv(const Table& t) {
+  std::ostringstream out;
+  out << "env,noise,method,runs,running,failed,missing,mean,se,bold,p_vs_best,steps,scaled,paper_mean,paper_se\n";
+  const auto num = [](double v) {
+    if (!std::isfinite(v)) return std::string();
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.10g", v);
+    return std::string(buf);
+  };
+  for (const auto& [env, noise] : t.tasks) {
+    for (const std::string& m : t.methods) {
+      const auto it = t.cells.find({env, noise, m});
+      if (it == t.cells.end()) continue;
+      const Cell& c = it->second;
+      out << env << "," << noise << "," << m << "," << c.done << "," << c.running << "," << c.failed << "," << c.missing
+          << "," << num(c.ours.mean) << "," << num(c.ours.se) << "," << (c.bold ? 1 : 0) << "," << num(c.p_vs_best) << ","
+          << c.planned_steps << "," << (c.scaled ? 1 : 0) << "," << (c.paper ? num(c.paper->mean) : "") << ","
+          << (c.paper ? num(c.paper->se) : "") << "\n";
+    }
+  }
+  return out.str();
+}
+
+}  // namespace vild::exp
