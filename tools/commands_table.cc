@@ -22,6 +22,7 @@ struct TableArgs {
   double alpha = 0.01;
   std::string paper = std::string(VILD_CONFIG_DIR) + "/sweeps/table3_paper.csv";
   bool no_paper = false;
+  bool normalise = false;
   std::string out, csv;
 };
 
@@ -30,6 +31,7 @@ void RunTable(const TableArgs& a) {
   options.partial = a.partial;
   options.test = a.test;
   options.alpha = a.alpha;
+  options.normalise = a.normalise;
   if (!a.no_paper) options.paper = exp::LoadPaperScores(a.paper);
   const exp::Table table = exp::BuildTable(exp::CollectRuns(a.paths, a.last), options);
   const std::string md = exp::TableMarkdown(table);
@@ -62,6 +64,8 @@ void AddTableCommand(CLI::App& app) {
   cmd->add_option("--alpha", a->alpha, "Significance level for bold")->capture_default_str()->check(CLI::Range(0.0, 1.0));
   cmd->add_option("--paper", a->paper, "The paper's scores (CSV env,noise,method,mean,se)")->capture_default_str();
   cmd->add_flag("--no-paper", a->no_paper, "Leave out the paper's column values");
+  cmd->add_flag("--normalise,--normalize", a->normalise,
+                "Add the normalised score (random 0, best demonstrator 1): IQM and stratified-bootstrap 95 % CI per method");
   cmd->add_option("--out", a->out, "Write the Markdown here instead of stdout");
   cmd->add_option("--csv", a->csv, "Also write one CSV row per cell");
   cmd->callback([a] { RunTable(*a); });

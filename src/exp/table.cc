@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -14,6 +15,9 @@
 #include <yaml-cpp/yaml.h>
 
 #include "vild/core/csv.h"
+#include "vild/core/rng.h"
+#include "vild/data/dataset.h"
+#include "vild/env/registry.h"
 
 namespace vild::exp {
 
@@ -102,7 +106,8 @@ RunRecord ReadPlainRun(const std::string& dir, int last) {
     r.planned_steps = std::stoll(get("steps"));
   } catch (const std::exception&) {
   }
-  r.noise = NoiseFromPath(get("demos"));
+  r.demos = get("demos");
+  r.noise = NoiseFromPath(r.demos);
   r.state = StateOf(dir);
   ReadScores(dir + "/progress.csv", last, &r);
   return r;
@@ -131,6 +136,7 @@ void CollectSweep(const fs::path& root, int last, std::vector<RunRecord>* out) {
     r.noise = job.value("noise", r.noise);
     r.method = job.value("method", r.method);
     r.seed = job.value("seed", r.seed);
+    if (r.demos.empty()) r.demos = job.value("demos", std::string());
     out->push_back(std::move(r));
   }
 }
@@ -185,6 +191,54 @@ std::string DisplayName(const std::string& method) {
   return method;
 }
 
+// Table::references and Table::normalised from the runs' scores (done runs; running ones with `partial`).
+void Normalise(const std::vector<RunRecord>& runs, const TableOptions& options, Table* t) {
+  std::map<std::string, double> best_of_file;
+  for (const RunRecord& r : runs) {
+    const std::pair<std::string, std::string> task{r.env, r.noise};
+    if (t->references.count(task) || r.demos.empty()) continue;
+    if (!best_of_file.count(r.demos)) {
+      double best = NAN;
+      for (const data::DemonstratorInfo& d : data::LoadDataset(r.demos).demonstrators) {
+        if (d.true_mean_return && !(*d.true_mean_return <= best)) best = *d.true_mean_return;
+      }
+      best_of_file[r.demos] = best;
+    }
+    t->references[task] = {RandomPolicyReturn(r.env, options.random_episodes), best_of_file[r.demos]};
+  }
+  std::map<std::string, std::map<std::pair<std::string, std::string>, std::vector<double>>> by_method;
+  for (const RunRecord& r : runs) {
+    const auto ref = t->references.find({r.env, r.noise});
+    if (ref == t->references.end() || !std::isfinite(ref->second.best_demonstrator)) continue;
+    const bool scorable = r.state == JobState::kDone ||
+                          (options.partial && (r.state == JobState::kRunning || r.state == JobState::kInterrupted));
+    if (!scorable) continue;
+    const double span = ref->second.best_demonstrator - ref->second.random_return;
+    const auto add = [&](const std::string& m, double score) {
+      if (std::isfinite(score) && span != 0.0) by_method[m][{r.env, r.noise}].push_back((score - ref->second.random_return) / span);
+    };
+    add(r.method, r.score);
+    if (r.best_context) add(r.method + "-best", *r.best_context);
+  }
+  for (const std::string& m : t->methods) {
+    const auto it = by_method.find(m);
+    if (it == by_method.end()) continue;
+    MethodAggregate agg;
+    agg.method = m;
+    std::vector<std::vector<double>> strata;
+    std::vector<double> pooled;
+    for (const auto& [task, v] : it->second) {
+      strata.push_back(v);
+      pooled.insert(pooled.end(), v.begin(), v.end());
+    }
+    agg.iqm = InterquartileMean(pooled);
+    agg.ci = StratifiedBootstrapIqmCi(strata, options.bootstrap_reps, 0);
+    agg.runs = static_cast<int>(pooled.size());
+    agg.tasks = static_cast<int>(strata.size());
+    t->normalised.push_back(agg);
+  }
+}
+
 }  // namespace
 
 std::vector<RunRecord> CollectRuns(const std::vector<std::string>& paths, int last) {
@@ -196,6 +250,24 @@ std::vector<RunRecord> CollectRuns(const std::vector<std::string>& paths, int la
     if (out.size() == before) throw std::invalid_argument(p + ": holds no run (no config.yaml or sweep.json under it)");
   }
   return out;
+}
+
+double RandomPolicyReturn(const std::string& env_id, int episodes) {
+  std::unique_ptr<Env> env = MakeEnv(env_id);
+  const Box& a = env->spec().action_space;
+  Rng rng(0);
+  std::vector<double> obs(env->obs_dim()), action(env->act_dim());
+  double total = 0.0;
+  for (int e = 0; e < episodes; ++e) {
+    env->Reset(Span<double>(obs.data(), obs.size()), static_cast<uint64_t>(e));
+    for (;;) {
+      for (int d = 0; d < env->act_dim(); ++d) action[d] = rng.Uniform(a.low[d], a.high[d]);
+      const StepResult r = env->Step(Span<const double>(action.data(), action.size()), Span<double>(obs.data(), obs.size()));
+      total += r.reward;
+      if (r.terminated || r.truncated) break;
+    }
+  }
+  return total / std::max(episodes, 1);
 }
 
 int64_t PaperBudget(const std::string& env, const std::string& method) {
@@ -281,6 +353,7 @@ Table BuildTable(const std::vector<RunRecord>& runs, const TableOptions& options
     const auto p = options.paper.find(key);
     if (p != options.paper.end()) c.paper = p->second;
   }
+  if (options.normalise) Normalise(runs, options, &t);
   // Bold: per task, the best mean, and every method whose seeds a t-test cannot tell from the best's at alpha.
   for (const auto& [env, noise] : t.tasks) {
     const Cell* best = nullptr;
@@ -366,6 +439,20 @@ std::string TableMarkdown(const Table& t) {
   if (any_scaled) out << " †: a scaled budget, below the paper's (5M steps; 1M for Humanoid's SAC and the offline methods).";
   if (any_partial) out << " Runs still running are counted as such.";
   out << "\n";
+  if (!t.normalised.empty()) {
+    out << "\n| normalised score | IQM | 95 % CI | runs | tasks |\n|---|---|---|---|---|\n";
+    for (const MethodAggregate& a : t.normalised) {
+      out << "| " << DisplayName(a.method) << " | " << Fixed(a.iqm, 2) << " | [" << Fixed(a.ci.lo, 2) << ", "
+          << Fixed(a.ci.hi, 2) << "] | " << a.runs << " | " << a.tasks << " |\n";
+    }
+    out << "\nNormalised: (score − random) / (best demonstrator − random) per task; interquartile mean over the runs "
+           "of all tasks, stratified-bootstrap 95 % interval (rliable). References:";
+    for (const auto& [task, ref] : t.references) {
+      out << " " << task.first << " " << task.second << ": random " << Fixed(ref.random_return, DigitsFor(ref.random_return))
+          << ", best demonstrator " << Fixed(ref.best_demonstrator, DigitsFor(ref.best_demonstrator)) << ";";
+    }
+    out << "\n";
+  }
   return out.str();
 }
 

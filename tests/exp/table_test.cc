@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iomanip>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -126,6 +127,41 @@ TEST_F(TableTest, PaperColumnComesFromTheShippedCsv) {
   EXPECT_DOUBLE_EQ(t.cells.at({"HalfCheetah-v2", "tsd", "vild"}).paper->mean, 4394.0);
   EXPECT_THAT(TableMarkdown(t), HasSubstr("| 4394 (136) |"));
   EXPECT_THAT(TableCsv(t), HasSubstr("HalfCheetah-v2,tsd,vild,1,0,0,0,3,,1,,5000000,0,4394,136"));
+}
+
+// Pendulum runs on the shipped dataset: a run at the best demonstrator's return normalises to 1, one at the
+// random policy's to 0; five runs at 1 give an IQM of 1 and a degenerate interval.
+TEST_F(TableTest, NormalisedScoreIsZeroForRandomAndOneForTheBestDemonstrator) {
+  const std::string demos = std::string(VILD_TEST_SOURCE_DIR) + "/datasets/Pendulum-v0_gaussian.h5";
+  const double random = RandomPolicyReturn("Pendulum-v0", 10);
+  EXPECT_LT(random, -900.0);  // a random pendulum swings without control
+  const auto run = [&](const std::string& name, const std::string& method, uint64_t seed, double score) {
+    const std::string d = dir_.File(name);
+    fs::create_directories(d);
+    std::ofstream(d + "/config.yaml") << "algo: trpo\nenv: Pendulum-v0\nseed: " << seed << "\nil: " << method
+                                      << "\nsteps: 5000000\ndemos: " << demos << "\n";
+    std::ofstream progress(d + "/progress.csv");
+    progress.precision(17);  // the score exactly, so the normalisation is exact too
+    progress << "time/total_timesteps,eval/mean_reward\n1000," << score << "\n";
+    std::ofstream(d + "/report.json") << "{}";
+  };
+  TableOptions o;
+  o.normalise = true;
+  run("probe", "gail", 9, 0.0);
+  const double best = BuildTable(CollectRuns({dir_.File("probe")}), o).references.begin()->second.best_demonstrator;
+  EXPECT_NEAR(best, -191.0, 1.0);  // datasets/README.md: k = 0's mean return
+  for (int s = 0; s < 5; ++s) run("v" + std::to_string(s), "vild", s + 1, best);
+  run("r", "bc", 1, random);
+  fs::remove_all(dir_.File("probe"));
+  const Table t = BuildTable(CollectRuns({dir_.path().string()}), o);
+  ASSERT_EQ(t.normalised.size(), 2u);
+  EXPECT_EQ(t.normalised[0].method, "vild");
+  EXPECT_NEAR(t.normalised[0].iqm, 1.0, 1e-9);
+  EXPECT_NEAR(t.normalised[0].ci.lo, 1.0, 1e-9);
+  EXPECT_NEAR(t.normalised[0].ci.hi, 1.0, 1e-9);
+  EXPECT_EQ(t.normalised[0].runs, 5);
+  EXPECT_NEAR(t.normalised[1].iqm, 0.0, 1e-9);
+  EXPECT_THAT(TableMarkdown(t), HasSubstr("| VILD (IS) | 1.00 | [1.00, 1.00] | 5 | 1 |"));
 }
 
 TEST_F(TableTest, ErrorsNameThePath) {

@@ -27,6 +27,7 @@ struct RunRecord {
   size_t evals = 0;
   double score = 0.0;                      // mean of the last `last` evaluations (NaN: none)
   std::optional<double> best_context;      // InfoGAIL: the best context's last-`last` mean
+  std::string demos;                       // the dataset file (for the best demonstrator's return)
 };
 
 // The runs under `paths`: a sweep directory (its sweep.json lists the jobs, missing ones included as kPending),
@@ -53,6 +54,11 @@ struct TableOptions {
   TTest test = TTest::kStudent;
   double alpha = 0.01;       // bold: p > alpha against the best
   std::map<CellKey, PaperScore> paper;
+  // The normalised score per method: (score - random) / (best demonstrator - random), pooled over tasks, as
+  // rliable's interquartile mean with a stratified-bootstrap 95 % interval (tasks the strata).
+  bool normalise = false;
+  int random_episodes = 10;   // uniform random actions, seeds 0.. (the "random policy" of the normalisation)
+  int bootstrap_reps = 2000;
 };
 
 struct Cell {
@@ -67,13 +73,31 @@ struct Cell {
   std::optional<PaperScore> paper;
 };
 
+// A task's normalisation: the random policy's mean return and the best demonstrator's (dataset metadata).
+struct TaskReference {
+  double random_return = 0.0;
+  double best_demonstrator = 0.0;  // NaN when the dataset stores no returns
+};
+
+struct MethodAggregate {
+  std::string method;
+  double iqm = 0.0;
+  Interval ci;
+  int runs = 0, tasks = 0;
+};
+
 struct Table {
   std::vector<std::pair<std::string, std::string>> tasks;  // (env, noise) in first-seen order
   std::vector<std::string> methods;                        // first-seen order; InfoGAIL adds "infogail-best"
   std::map<CellKey, Cell> cells;
   TTest test = TTest::kStudent;
   double alpha = 0.01;
+  std::map<std::pair<std::string, std::string>, TaskReference> references;  // (env, noise), when normalised
+  std::vector<MethodAggregate> normalised;                                   // per method, when normalised
 };
+
+// The mean return of `episodes` episodes of uniform random actions in the action bounds (env seeds 0, 1, ...).
+double RandomPolicyReturn(const std::string& env, int episodes);
 
 Table BuildTable(const std::vector<RunRecord>& runs, const TableOptions& options);
 // One Markdown table per noise type: methods as rows, per task our "mean (SE)" and the paper's.
