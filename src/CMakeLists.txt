@@ -47,10 +47,16 @@ target_include_directories(vild_data PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(vild_data PUBLIC vild_env PRIVATE vild_hdf5 nlohmann_json::nlohmann_json)
 vild_set_warnings(vild_data)
 
+# --- vild_yaml: YAML files read with errors that name them (configs, sweep grids) ---
+add_library(vild_yaml core/yaml_file.cc)
+target_include_directories(vild_yaml PUBLIC ${PROJECT_SOURCE_DIR}/include)
+target_link_libraries(vild_yaml PUBLIC yaml-cpp)
+vild_set_warnings(vild_yaml)
+
 # --- vild_exp: experiment grids (sweeps) run as `vild train` child processes; no LibTorch ---
-add_library(vild_exp exp/sweep.cc exp/sweep_runner.cc exp/table.cc)
+add_library(vild_exp exp/progress.cc exp/sweep.cc exp/sweep_runner.cc exp/table.cc)
 target_include_directories(vild_exp PUBLIC ${PROJECT_SOURCE_DIR}/include)
-target_link_libraries(vild_exp PUBLIC vild_data PRIVATE nlohmann_json::nlohmann_json yaml-cpp)
+target_link_libraries(vild_exp PUBLIC vild_data PRIVATE vild_yaml nlohmann_json::nlohmann_json yaml-cpp)
 vild_set_warnings(vild_exp)
 
 # --- vild_learn: networks and RL (LibTorch). Torch's headers are heavy: one precompiled header for all. ---
@@ -80,7 +86,7 @@ add_library(vild_learn
   rl/sac.cc)
 target_include_directories(vild_learn PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_include_directories(vild_learn SYSTEM PUBLIC ${TORCH_INCLUDE_DIRS})
-target_link_libraries(vild_learn PUBLIC vild_env vild_data ${TORCH_LIBRARIES} ${CMAKE_DL_LIBS} PRIVATE nlohmann_json::nlohmann_json yaml-cpp)
+target_link_libraries(vild_learn PUBLIC vild_env vild_data ${TORCH_LIBRARIES} ${CMAKE_DL_LIBS} PRIVATE vild_yaml nlohmann_json::nlohmann_json yaml-cpp)
 target_precompile_headers(vild_learn PUBLIC <torch/torch.h>)
 vild_set_warnings(vild_learn)
 

@@ -19,14 +19,6 @@ namespace vild::cli {
 
 namespace fs = std::filesystem;
 
-double MeanOfLast(const std::vector<std::pair<int64_t, double>>& evals, size_t last, size_t* count) {
-  const size_t n = std::min(last, evals.size());
-  double sum = 0.0;
-  for (size_t i = evals.size() - n; i < evals.size(); ++i) sum += evals[i].second;
-  if (count != nullptr) *count = n;
-  return n ? sum / static_cast<double>(n) : NAN;
-}
-
 double Median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   const size_t n = v.size();

@@ -11,6 +11,7 @@
 #include "vild/config/rl_config.h"
 #include "vild/il/run.h"
 #include "vild/core/files.h"
+#include "vild/exp/progress.h"
 #include "vild/rl/agent.h"
 #include "vild/rl/sac.h"
 #include "vild/rl/trainer.h"
@@ -50,8 +51,7 @@ std::string InitPolicyArg(const std::string& init_policy, const std::string& res
 // The BLAS kernels and malloc in use, for benchmark headers: "BLAS OpenBLAS SkylakeX, malloc tcmalloc".
 std::string RuntimeLabel();
 
-// Mean of the last (up to) `last` evaluation returns (100: the paper's score); `count` gets how many were used.
-double MeanOfLast(const std::vector<std::pair<int64_t, double>>& evals, size_t last, size_t* count);
+using exp::MeanOfLast;  // vild/exp/progress.h: the last-100 mean of the paper's score
 using vild::WriteTextAtomically;  // vild/core/files.h
 
 }  // namespace vild::cli

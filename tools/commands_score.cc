@@ -19,8 +19,8 @@
 
 #include "cli_util.h"
 #include "commands.h"
-#include "vild/core/csv.h"
 #include "vild/core/stats.h"
+#include "vild/exp/progress.h"
 
 namespace vild::cli {
 
@@ -119,49 +119,13 @@ RunScore ScoreReferenceLog(const std::string& path, const ScoreArgs& args) {
 }
 
 RunScore ScoreRun(const std::string& dir, const ScoreArgs& args) {
-  const std::string path = dir + "/progress.csv";
-  std::ifstream in(path);
-  if (!in) throw std::invalid_argument(path + ": cannot open (is " + dir + " a `vild rl` / `vild train` run directory?)");
-  std::string line;
-  if (!std::getline(in, line)) throw std::invalid_argument(path + ": empty file");
-  const std::vector<std::string> header = SplitCsvLine(line);
-  int steps_col = -1, eval_col = -1;
-  std::vector<size_t> context_cols;  // eval/context_0, eval/context_1, ... in context order
-  for (size_t i = 0; i < header.size(); ++i) {
-    if (header[i] == "time/total_timesteps") steps_col = static_cast<int>(i);
-    if (header[i] == "eval/mean_reward") eval_col = static_cast<int>(i);
-    if (header[i] == "eval/context_" + std::to_string(context_cols.size())) context_cols.push_back(i);
-  }
-  std::vector<std::vector<std::pair<int64_t, double>>> context_evals(context_cols.size());
-  if (steps_col < 0 || eval_col < 0) {
-    throw std::invalid_argument(path + ": header lacks time/total_timesteps or eval/mean_reward");
-  }
-  std::vector<std::pair<int64_t, double>> evals;
+  const exp::ProgressLog log = exp::ReadProgressLog(dir + "/progress.csv");
   RunScore r;
   r.dir = dir;
-  int64_t row = 1;
-  while (std::getline(in, line)) {
-    ++row;
-    if (line.empty()) continue;
-    const std::vector<std::string> f = SplitCsvLine(line);
-    try {
-      if (static_cast<int>(f.size()) > steps_col) r.steps = std::stoll(f[static_cast<size_t>(steps_col)]);
-      if (static_cast<int>(f.size()) > eval_col && !f[static_cast<size_t>(eval_col)].empty()) {
-        evals.emplace_back(r.steps, std::stod(f[static_cast<size_t>(eval_col)]));
-        for (size_t c = 0; c < context_cols.size(); ++c) {
-          if (f.size() > context_cols[c] && !f[context_cols[c]].empty()) {
-            context_evals[c].emplace_back(r.steps, std::stod(f[context_cols[c]]));
-          }
-        }
-      }
-    } catch (const std::exception&) {
-      throw std::invalid_argument(path + ": line " + std::to_string(row) + ": not a number in time/total_timesteps "
-                                  "or eval/mean_reward");
-    }
-  }
-  Summarise(evals, args, &r);
-  for (size_t c = 0; c < context_evals.size(); ++c) {
-    const double m = MeanOfLast(context_evals[c], static_cast<size_t>(args.last), nullptr);
+  r.steps = log.steps;
+  Summarise(log.evals, args, &r);
+  for (size_t c = 0; c < log.contexts.size(); ++c) {
+    const double m = MeanOfLast(log.contexts[c], static_cast<size_t>(args.last), nullptr);
     if (!std::isnan(m) && (!r.best_context_mean || m > *r.best_context_mean)) {
       r.best_context_mean = m;
       r.best_context = static_cast<int>(c);
@@ -191,24 +155,13 @@ std::string Fmt(const std::optional<double>& x) { return x ? Fmt(*x, "%.2f") : "
 nlohmann::json Nullable(double x) { return std::isnan(x) ? nlohmann::json(nullptr) : nlohmann::json(x); }
 nlohmann::json Nullable(const std::optional<double>& x) { return x ? nlohmann::json(*x) : nlohmann::json(nullptr); }
 
-// Mean and standard error (sample standard deviation, n - 1; NaN for one value) of the defined values.
-struct MeanSe {
-  double mean = NAN, se = NAN;
-  size_t n = 0;
-};
+// Mean and standard error (vild/core/stats.h) of the defined values: a run without evaluations is left out.
 MeanSe MeanAndSe(const std::vector<double>& values) {
-  MeanSe out;
-  double sum = 0.0, sq = 0.0;
+  std::vector<double> defined;
   for (double v : values) {
-    if (!std::isnan(v)) sum += v, ++out.n;
+    if (!std::isnan(v)) defined.push_back(v);
   }
-  if (out.n == 0) return out;
-  out.mean = sum / static_cast<double>(out.n);
-  for (double v : values) {
-    if (!std::isnan(v)) sq += (v - out.mean) * (v - out.mean);
-  }
-  if (out.n > 1) out.se = std::sqrt(sq / static_cast<double>(out.n - 1)) / std::sqrt(static_cast<double>(out.n));
-  return out;
+  return MeanAndStandardError(defined);
 }
 
 void RunScoreCommand(const ScoreArgs& args) {
@@ -226,7 +179,7 @@ void RunScoreCommand(const ScoreArgs& args) {
   }
   const MeanSe overall = MeanAndSe(lasts), best_context = MeanAndSe(bests);
   const double mean = overall.mean, se = overall.se;
-  const size_t n = overall.n;
+  const size_t n = static_cast<size_t>(overall.n);
   if (args.json) {
     nlohmann::json j;
     j["last"] = args.last;
@@ -279,7 +232,7 @@ void RunScoreCommand(const ScoreArgs& args) {
   std::printf("score (mean of each run's last %d evaluations; mean ± standard error over %zu runs): %s ± %s\n",
               args.last, n, Fmt(mean).c_str(), Fmt(se).c_str());
   if (best_context.n > 0) {  // InfoGAIL: the line above is the mean over contexts
-    std::printf("best context (per run the context with the best last-%d mean; over %zu runs): %s ± %s\n", args.last,
+    std::printf("best context (per run the context with the best last-%d mean; over %d runs): %s ± %s\n", args.last,
                 best_context.n, Fmt(best_context.mean).c_str(), Fmt(best_context.se).c_str());
   }
 }

@@ -1,4 +1,5 @@
 #include "vild/config/rl_config.h"
+#include "vild/core/yaml_file.h"
 
 #include "vild/config/fields.h"
 #include "vild/il/method.h"
@@ -276,35 +277,9 @@ void ApplySection(RlRunConfig& c, const YAML::Node& section, const std::string& 
   }
 }
 
-// A config file's YAML root, with errors that name the file: missing, a directory, binary, empty or not a mapping.
+// A config file's YAML root, with errors that name the file (vild/core/yaml_file.h).
 YAML::Node LoadYamlFile(const std::string& path) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  if (!fs::exists(path, ec)) throw std::invalid_argument("config file " + path + " does not exist");
-  if (fs::is_directory(path, ec)) throw std::invalid_argument("config file " + path + " is a directory, not a YAML file");
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream buffer;
-  if (!in || !(buffer << in.rdbuf())) {
-    if (in && fs::file_size(path, ec) == 0) throw std::invalid_argument("config file " + path + " is empty");
-    throw std::invalid_argument("config file " + path + " is unreadable");
-  }
-  const std::string text = buffer.str();
-  for (size_t i = 0; i < text.size(); ++i) {
-    const auto u = static_cast<unsigned char>(text[i]);
-    if (u == 0 || (u < 0x20 && u != '\t' && u != '\n' && u != '\r')) {
-      throw std::invalid_argument("config file " + path + " is not a YAML text file (byte " + std::to_string(u) +
-                                  " at offset " + std::to_string(i) + ")");
-    }
-  }
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    throw std::invalid_argument("config file " + path + ": " + e.what());
-  }
-  if (root.IsNull()) throw std::invalid_argument("config file " + path + " is empty (no keys)");
-  if (!root.IsMap()) throw std::invalid_argument("config file " + path + " must be a mapping (default:, <env id>:)");
-  return root;
+  return LoadYamlMapping(path, "config file", "default:, <env id>:");
 }
 
 // ApplySection with YAML's own conversion errors (a key that is a list, say) named by file and section.

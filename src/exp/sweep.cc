@@ -11,8 +11,9 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include "vild/core/csv.h"
 #include "vild/core/files.h"
+#include "vild/core/yaml_file.h"
+#include "vild/exp/progress.h"
 
 namespace vild::exp {
 
@@ -95,47 +96,6 @@ void CheckKeys(const YAML::Node& map, const std::set<std::string>& known, const 
   }
 }
 
-// The last value of `column` in a CSV file with a header, and the last value of `eval_column` that is not empty.
-struct CsvTail {
-  int64_t steps = 0;
-  double eval = 0.0;
-};
-CsvTail ReadProgress(const std::string& path) {
-  CsvTail t;
-  std::ifstream in(path);
-  std::string line;
-  if (!std::getline(in, line)) return t;
-  const std::vector<std::string> header = SplitCsvLine(line);
-  const auto col = [&](const std::string& name) {
-    return static_cast<int>(std::find(header.begin(), header.end(), name) - header.begin());
-  };
-  const int steps_col = col("time/total_timesteps"), eval_col = col("eval/mean_reward");
-  while (std::getline(in, line)) {
-    const std::vector<std::string> cells = SplitCsvLine(line);
-    if (cells.size() != header.size()) continue;  // a line cut short by a kill
-    try {
-      if (steps_col < static_cast<int>(cells.size()) && !cells[steps_col].empty()) t.steps = std::stoll(cells[steps_col]);
-      if (eval_col < static_cast<int>(cells.size()) && !cells[eval_col].empty()) t.eval = std::stod(cells[eval_col]);
-    } catch (const std::exception&) {
-    }
-  }
-  return t;
-}
-
-int64_t PlannedSteps(const std::string& config_yaml) {
-  std::ifstream in(config_yaml);
-  for (std::string line; std::getline(in, line);) {
-    if (line.rfind("steps: ", 0) == 0) {
-      try {
-        return std::stoll(line.substr(7));
-      } catch (const std::exception&) {
-        return 0;
-      }
-    }
-  }
-  return 0;
-}
-
 // The last `vild: error:` line of a log ("" if none).
 std::string LastError(const std::string& log) {
   std::ifstream in(log);
@@ -197,15 +157,7 @@ void SweepGrid::Validate(const std::string& source) const {
 }
 
 SweepGrid LoadSweepGrid(const std::string& path) {
-  std::error_code ec;
-  if (!fs::is_regular_file(path, ec)) throw std::invalid_argument(path + ": no such grid file");
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::Exception& e) {
-    throw std::invalid_argument(path + ": not valid YAML: " + e.what());
-  }
-  if (!root.IsMap()) throw std::invalid_argument(path + ": expected a map of grid keys (tasks, methods, seeds, ...)");
+  const YAML::Node root = LoadYamlMapping(path, "grid file", "tasks, methods, seeds, ...");
   CheckKeys(root, {"tasks", "methods", "seeds", "data", "out", "steps"}, path, "");
   const fs::path base = fs::path(path).parent_path();
   SweepGrid g;
@@ -314,10 +266,16 @@ JobStatus ReadJobStatus(const SweepJob& job, bool probe_lock) {
     if (!s.error.empty()) s.state = JobState::kFailed;
     return s;
   }
-  const CsvTail tail = ReadProgress(job.run_dir + "/progress.csv");
-  s.steps = tail.steps;
-  s.last_eval = tail.eval;
-  s.total_steps = PlannedSteps(job.run_dir + "/config.yaml");
+  try {  // a run that has just started may have neither file yet
+    const ProgressLog log = ReadProgressLog(job.run_dir + "/progress.csv");
+    s.steps = log.steps;
+    if (!log.evals.empty()) s.last_eval = log.evals.back().second;
+  } catch (const std::invalid_argument&) {
+  }
+  try {
+    s.total_steps = ReadRunLabels(job.run_dir + "/config.yaml").steps;
+  } catch (const std::invalid_argument&) {
+  }
   const std::string checkpoint = job.run_dir + "/checkpoint.pt";
   if (fs::exists(job.run_dir + "/report.json", ec)) {
     s.state = JobState::kDone;

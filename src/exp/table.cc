@@ -12,9 +12,9 @@
 #include <stdexcept>
 
 #include <nlohmann/json.hpp>
-#include <yaml-cpp/yaml.h>
 
 #include "vild/core/csv.h"
+#include "vild/exp/progress.h"
 #include "vild/core/rng.h"
 #include "vild/data/dataset.h"
 #include "vild/env/registry.h"
@@ -25,50 +25,18 @@ namespace fs = std::filesystem;
 
 namespace {
 
-double MeanOfLastN(const std::vector<double>& v, int last) {
-  if (v.empty()) return NAN;
-  const size_t n = std::min(v.size(), static_cast<size_t>(std::max(last, 1)));
-  double sum = 0.0;
-  for (size_t i = v.size() - n; i < v.size(); ++i) sum += v[i];
-  return sum / static_cast<double>(n);
-}
-
-// Each run's score from its progress.csv: evaluations (eval/mean_reward) and InfoGAIL's per-context columns.
+// Each run's score from its progress.csv (none yet: NaN): the last-`last` mean of eval/mean_reward, and of each of
+// InfoGAIL's per-context columns the best.
 void ReadScores(const std::string& progress, int last, RunRecord* r) {
-  std::ifstream in(progress);
-  std::string line;
-  if (!std::getline(in, line)) {
-    r->score = NAN;
-    return;
-  }
-  const std::vector<std::string> header = SplitCsvLine(line);
-  int eval_col = -1, steps_col = -1;
-  std::vector<int> context_cols;
-  for (size_t i = 0; i < header.size(); ++i) {
-    if (header[i] == "eval/mean_reward") eval_col = static_cast<int>(i);
-    if (header[i] == "time/total_timesteps") steps_col = static_cast<int>(i);
-    if (header[i].rfind("eval/context_", 0) == 0) context_cols.push_back(static_cast<int>(i));
-  }
-  std::vector<double> evals;
-  std::vector<std::vector<double>> contexts(context_cols.size());
-  while (std::getline(in, line)) {
-    const std::vector<std::string> cells = SplitCsvLine(line);
-    if (cells.size() != header.size()) continue;  // cut short by a kill
-    try {
-      if (steps_col >= 0 && !cells[steps_col].empty()) r->steps = std::stoll(cells[steps_col]);
-      if (eval_col >= 0 && !cells[eval_col].empty()) evals.push_back(std::stod(cells[eval_col]));
-      for (size_t c = 0; c < context_cols.size(); ++c) {
-        if (!cells[context_cols[c]].empty()) contexts[c].push_back(std::stod(cells[context_cols[c]]));
-      }
-    } catch (const std::exception&) {
-    }
-  }
-  r->evals = evals.size();
-  r->score = MeanOfLastN(evals, last);
-  for (const std::vector<double>& c : contexts) {
-    if (c.empty()) continue;
-    const double m = MeanOfLastN(c, last);
-    if (!r->best_context || m > *r->best_context) r->best_context = m;
+  r->score = NAN;
+  if (!fs::exists(progress)) return;
+  const ProgressLog log = ReadProgressLog(progress);
+  r->steps = log.steps;
+  r->evals = log.evals.size();
+  r->score = MeanOfLast(log.evals, static_cast<size_t>(std::max(last, 1)));
+  for (const Evaluations& c : log.contexts) {
+    const double m = MeanOfLast(c, static_cast<size_t>(std::max(last, 1)));
+    if (!std::isnan(m) && (!r->best_context || m > *r->best_context)) r->best_context = m;
   }
 }
 
@@ -89,24 +57,15 @@ JobState StateOf(const std::string& dir) {
 }
 
 RunRecord ReadPlainRun(const std::string& dir, int last) {
+  const RunLabels labels = ReadRunLabels(dir + "/config.yaml");
   RunRecord r;
   r.dir = dir;
-  YAML::Node c;
-  try {
-    c = YAML::LoadFile(dir + "/config.yaml");
-  } catch (const YAML::Exception& e) {
-    throw std::invalid_argument(dir + "/config.yaml: cannot read: " + e.what());
-  }
-  const auto get = [&](const char* key) { return c[key] && c[key].IsScalar() ? c[key].as<std::string>() : std::string(); };
-  r.env = get("env");
-  r.method = get("il").empty() ? get("algo") : get("il");
-  if (r.method == "vild" && get("vild.importance_sampling") == "none") r.method = "vild-nois";
-  try {
-    r.seed = std::stoull(get("seed"));
-    r.planned_steps = std::stoll(get("steps"));
-  } catch (const std::exception&) {
-  }
-  r.demos = get("demos");
+  r.env = labels.env;
+  r.method = labels.il.empty() ? labels.algo : labels.il;
+  if (r.method == "vild" && labels.importance_sampling == "none") r.method = "vild-nois";
+  r.seed = labels.seed;
+  r.planned_steps = labels.steps;
+  r.demos = labels.demos;
   r.noise = NoiseFromPath(r.demos);
   r.state = StateOf(dir);
   ReadScores(dir + "/progress.csv", last, &r);
@@ -191,6 +150,11 @@ std::string DisplayName(const std::string& method) {
   return method;
 }
 
+// Whether a run's score counts: finished, or (partial) still going.
+bool Scored(const RunRecord& r, bool partial) {
+  return r.state == JobState::kDone || (partial && (r.state == JobState::kRunning || r.state == JobState::kInterrupted));
+}
+
 // Table::references and Table::normalised from the runs' scores (done runs; running ones with `partial`).
 void Normalise(const std::vector<RunRecord>& runs, const TableOptions& options, Table* t) {
   std::map<std::string, double> best_of_file;
@@ -210,9 +174,7 @@ void Normalise(const std::vector<RunRecord>& runs, const TableOptions& options, 
   for (const RunRecord& r : runs) {
     const auto ref = t->references.find({r.env, r.noise});
     if (ref == t->references.end() || !std::isfinite(ref->second.best_demonstrator)) continue;
-    const bool scorable = r.state == JobState::kDone ||
-                          (options.partial && (r.state == JobState::kRunning || r.state == JobState::kInterrupted));
-    if (!scorable) continue;
+    if (!Scored(r, options.partial)) continue;
     const double span = ref->second.best_demonstrator - ref->second.random_return;
     const auto add = [&](const std::string& m, double score) {
       if (std::isfinite(score) && span != 0.0) by_method[m][{r.env, r.noise}].push_back((score - ref->second.random_return) / span);
@@ -322,10 +284,7 @@ Table BuildTable(const std::vector<RunRecord>& runs, const TableOptions& options
     if (r.best_context) entries.emplace_back(r.method + "-best", r.best_context);
     for (const auto& [method, score] : entries) {
       Cell& c = cell(r, method);
-      const bool scorable = std::isfinite(score.value_or(NAN)) &&
-                            (r.state == JobState::kDone ||
-                             (options.partial && (r.state == JobState::kRunning || r.state == JobState::kInterrupted)));
-      if (scorable) {
+      if (std::isfinite(score.value_or(NAN)) && Scored(r, options.partial)) {
         c.scores.push_back(*score);
         ++c.done;
         if (r.state != JobState::kDone) ++c.running;  // partial: counted in both, labelled

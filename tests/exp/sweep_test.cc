@@ -84,8 +84,8 @@ TEST_F(SweepTest, GridErrorsNameTheFileAndKey) {
               HasSubstr("methods: 'vild' appears twice"));
   EXPECT_THAT(error("tasks: [{env: ../x}]\n" + ok_tail), HasSubstr("tasks: '../x' is not an env id"));
   EXPECT_THAT(error("tasks: [{env: Pendulum-v0}]\nmethods: [vild]\n"), HasSubstr("seeds: none"));
-  EXPECT_THAT(error("tasks: [unclosed\n"), HasSubstr("bad.yaml: not valid YAML"));
-  EXPECT_THAT(ErrorOf([&] { LoadSweepGrid(dir_.File("missing.yaml")); }), HasSubstr("missing.yaml: no such grid file"));
+  EXPECT_THAT(error("tasks: [unclosed\n"), HasSubstr("grid file " + dir_.File("bad.yaml") + ": yaml-cpp: error"));
+  EXPECT_THAT(ErrorOf([&] { LoadSweepGrid(dir_.File("missing.yaml")); }), HasSubstr("grid file " + dir_.File("missing.yaml") + " does not exist"));
 }
 
 TEST_F(SweepTest, TrainArgsStartOrResumeWithThreadsAndScaledSteps) {
