@@ -23,25 +23,33 @@ struct TableArgs {
   std::string paper = std::string(VILD_CONFIG_DIR) + "/sweeps/table3_paper.csv";
   bool no_paper = false;
   bool normalise = false;
+  bool demonstrators = false;
   std::string out, csv;
 };
 
 void RunTable(const TableArgs& a) {
-  exp::TableOptions options;
-  options.partial = a.partial;
-  options.test = a.test;
-  options.alpha = a.alpha;
-  options.normalise = a.normalise;
-  if (!a.no_paper) options.paper = exp::LoadPaperScores(a.paper);
-  const exp::Table table = exp::BuildTable(exp::CollectRuns(a.paths, a.last), options);
-  const std::string md = exp::TableMarkdown(table);
+  std::string md;
+  exp::Table table;
+  if (a.demonstrators) {  // Tables 1 and 2: the positional arguments are dataset files
+    md = exp::DemonstratorTableMarkdown(
+        a.paths, a.no_paper ? "" : std::string(VILD_CONFIG_DIR) + "/sweeps/demonstrators_paper.csv");
+  } else {
+    exp::TableOptions options;
+    options.partial = a.partial;
+    options.test = a.test;
+    options.alpha = a.alpha;
+    options.normalise = a.normalise;
+    if (!a.no_paper) options.paper = exp::LoadPaperScores(a.paper);
+    table = exp::BuildTable(exp::CollectRuns(a.paths, a.last), options);
+    md = exp::TableMarkdown(table);
+  }
   if (a.out.empty()) {
     std::fputs(md.c_str(), stdout);
   } else {
     WriteTextAtomically(a.out, md);
     std::printf("wrote %s\n", a.out.c_str());
   }
-  if (!a.csv.empty()) {
+  if (!a.csv.empty() && !a.demonstrators) {
     WriteTextAtomically(a.csv, exp::TableCsv(table));
     std::printf("wrote %s\n", a.csv.c_str());
   }
@@ -66,6 +74,9 @@ void AddTableCommand(CLI::App& app) {
   cmd->add_flag("--no-paper", a->no_paper, "Leave out the paper's column values");
   cmd->add_flag("--normalise,--normalize", a->normalise,
                 "Add the normalised score (random 0, best demonstrator 1): IQM and stratified-bootstrap 95 % CI per method");
+  cmd->add_flag("--demonstrators", a->demonstrators,
+                "Tables 1-2 instead: the arguments are dataset files; each demonstrator's stored mean return, the "
+                "paper's beside");
   cmd->add_option("--out", a->out, "Write the Markdown here instead of stdout");
   cmd->add_option("--csv", a->csv, "Also write one CSV row per cell");
   cmd->callback([a] { RunTable(*a); });

@@ -438,4 +438,76 @@ std::string TableCsv(const Table& t) {
   return out.str();
 }
 
+std::string DemonstratorTableMarkdown(const std::vector<std::string>& datasets, const std::string& paper_csv) {
+  std::map<std::tuple<std::string, std::string, int>, double> paper;  // (env, noise, k) -> return
+  if (!paper_csv.empty()) {
+    std::ifstream in(paper_csv);
+    if (!in) throw std::invalid_argument(paper_csv + ": cannot read the paper's demonstrator returns");
+    std::string line;
+    bool header = true;
+    for (int row = 1; std::getline(in, line); ++row) {
+      if (line.empty() || line[0] == '#') continue;
+      if (header) {
+        header = false;
+        continue;
+      }
+      const std::vector<std::string> c = SplitCsvLine(line);
+      try {
+        if (c.size() != 4) throw std::invalid_argument("cells");
+        paper[{c[0], c[1], std::stoi(c[2])}] = std::stod(c[3]);
+      } catch (const std::exception&) {
+        throw std::invalid_argument(paper_csv + ": line " + std::to_string(row) + ": expected env,noise,k,return");
+      }
+    }
+  }
+  struct Column {
+    std::string env, noise;
+    std::vector<data::DemonstratorInfo> demonstrators;
+  };
+  std::vector<Column> columns;
+  std::vector<std::string> noises;
+  for (const std::string& path : datasets) {
+    const data::Dataset d = data::LoadDataset(path);
+    std::string noise = d.demonstrators.empty() ? "" : d.demonstrators[0].noise_type;
+    if (noise.empty()) noise = NoiseFromPath(path);
+    columns.push_back({d.meta.env_id, noise, d.demonstrators});
+    if (std::find(noises.begin(), noises.end(), noise) == noises.end()) noises.push_back(noise);
+  }
+  std::ostringstream out;
+  for (const std::string& noise : noises) {
+    std::vector<const Column*> cols;
+    size_t k_max = 0;
+    for (const Column& c : columns) {
+      if (c.noise != noise) continue;
+      cols.push_back(&c);
+      k_max = std::max(k_max, c.demonstrators.size());
+    }
+    out << "| " << NoiseTitle(noise) << ": k (σ_k) |";
+    for (const Column* c : cols) out << " " << c->env << " | paper |";
+    out << "\n|---|";
+    for (size_t i = 0; i < cols.size(); ++i) out << "---|---|";
+    out << "\n";
+    for (size_t k = 0; k < k_max; ++k) {
+      std::string level;
+      for (const Column* c : cols) {
+        if (k < c->demonstrators.size() && c->demonstrators[k].noise_level && level.empty()) {
+          level = " (" + Fixed(*c->demonstrators[k].noise_level, 2) + ")";
+        }
+      }
+      out << "| " << k << level << " |";
+      for (const Column* c : cols) {
+        const bool has = k < c->demonstrators.size() && c->demonstrators[k].true_mean_return.has_value();
+        out << " " << (has ? Fixed(*c->demonstrators[k].true_mean_return) : "–") << " | ";
+        const auto p = paper.find({c->env, noise, static_cast<int>(k)});
+        out << (p != paper.end() ? Fixed(p->second) : " ") << " |";
+      }
+      out << "\n";
+    }
+    out << "\n";
+  }
+  out << "Each demonstrator's mean return as the dataset stores it (`vild data info FILE`); the paper's from its "
+         "Tables 1 and 2 (Pendulum and LunarLander: vild_method.md §1.11).\n";
+  return out.str();
+}
+
 }  // namespace vild::exp

@@ -164,6 +164,20 @@ TEST_F(TableTest, NormalisedScoreIsZeroForRandomAndOneForTheBestDemonstrator) {
   EXPECT_THAT(TableMarkdown(t), HasSubstr("| VILD (IS) | 1.00 | [1.00, 1.00] | 5 | 1 |"));
 }
 
+// Tables 1-2 from the shipped sets (datasets/README.md): Pendulum's k = 0 returns -191 (paper -193), HalfCheetah
+// TSD's k = 0 4804 (paper 4362).
+TEST_F(TableTest, DemonstratorTableShowsStoredReturnsBesideThePapers) {
+  const std::string root = std::string(VILD_TEST_SOURCE_DIR);
+  const std::string md = DemonstratorTableMarkdown(
+      {root + "/datasets/Pendulum-v0_gaussian.h5", root + "/datasets/HalfCheetah-v2_tsd.h5"},
+      root + "/configs/sweeps/demonstrators_paper.csv");
+  EXPECT_THAT(md, HasSubstr("| Gaussian noise: k (σ_k) | Pendulum-v0 | paper |"));
+  EXPECT_THAT(md, HasSubstr("| 0 (0.01) | −191 | −193 |"));
+  EXPECT_THAT(md, HasSubstr("| TSD noise: k (σ_k) | HalfCheetah-v2 | paper |"));
+  EXPECT_THAT(md, HasSubstr("| 0 (0.01) | 4804 | 4362 |"));
+  EXPECT_THAT(ErrorOf([&] { DemonstratorTableMarkdown({dir_.File("none.h5")}, ""); }), HasSubstr("none.h5"));
+}
+
 TEST_F(TableTest, ErrorsNameThePath) {
   EXPECT_THAT(ErrorOf([&] { CollectRuns({dir_.File("nope")}); }), HasSubstr("nope: not a run or sweep directory"));
   fs::create_directories(dir_.File("empty"));

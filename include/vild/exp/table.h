@@ -105,4 +105,10 @@ std::string TableMarkdown(const Table& table);
 // One row per cell: env,noise,method,runs,running,failed,missing,mean,se,bold,p_vs_best,steps,scaled,paper_mean,paper_se
 std::string TableCsv(const Table& table);
 
+// Tables 1 and 2 of the paper from dataset metadata: one Markdown table per noise type, a row per demonstrator k
+// (with its noise level), a column per dataset with the stored mean return and, from `paper_csv`
+// (env,noise,k,return; "" for none), the paper's beside it. Throws DatasetError / std::invalid_argument naming
+// the file.
+std::string DemonstratorTableMarkdown(const std::vector<std::string>& datasets, const std::string& paper_csv);
+
 }  // namespace vild::exp
