@@ -54,7 +54,7 @@ target_link_libraries(vild_yaml PUBLIC yaml-cpp)
 vild_set_warnings(vild_yaml)
 
 # --- vild_exp: experiment grids (sweeps) run as `vild train` child processes; no LibTorch ---
-add_library(vild_exp exp/progress.cc exp/sweep.cc exp/sweep_runner.cc exp/table.cc)
+add_library(vild_exp exp/progress.cc exp/report.cc exp/svg_plot.cc exp/sweep.cc exp/sweep_runner.cc exp/table.cc)
 target_include_directories(vild_exp PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(vild_exp PUBLIC vild_data PRIVATE vild_yaml nlohmann_json::nlohmann_json yaml-cpp)
 vild_set_warnings(vild_exp)

@@ -55,14 +55,20 @@ if(VILD_TCMALLOC AND VILD_TCMALLOC_LIBRARY)
 else()
   set(VILD_EXPECTED_MALLOC glibc)
 endif()
-add_test(NAME cli.VersionNamesLibTorch1p13BlasAndMalloc
+add_test(NAME cli.VersionNamesCommitLibTorch1p13BlasAndMalloc
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/version_test.sh $<TARGET_FILE:vild> ${VILD_EXPECTED_MALLOC})
-set_tests_properties(cli.VersionNamesLibTorch1p13BlasAndMalloc PROPERTIES LABELS cli)
+set_tests_properties(cli.VersionNamesCommitLibTorch1p13BlasAndMalloc PROPERTIES LABELS cli)
 
 # `vild sweep` (issue 33): run, re-run, kill -9 and restart, a failing job, a bad grid.
 add_test(NAME cli.SweepRunsEachJobOnceAndResumesAfterKill9
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/sweep_test.sh $<TARGET_FILE:vild>)
 set_tests_properties(cli.SweepRunsEachJobOnceAndResumesAfterKill9 PROPERTIES LABELS cli TIMEOUT 600)
+
+# `vild report` (issue 33): the page and the SVG figures from fixture runs (tests/data/report_runs: two VILD-SAC
+# and two GAIL-SAC Pendulum runs of 3,000 steps), then the page opened in headless chromium.
+add_test(NAME cli.ReportWritesOnePageAndThreeSvgFigures
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/report_test.sh $<TARGET_FILE:vild> ${CMAKE_BINARY_DIR}/test-artifacts)
+set_tests_properties(cli.ReportWritesOnePageAndThreeSvgFigures PROPERTIES LABELS cli TIMEOUT 300)
 
 # The fuzz targets replayed on their seed corpus (and the native loader on files that crash or hang libhdf5 in
 # process): no crash, no hang, no sanitizer report under scripts/sanitize.sh.

@@ -1,9 +1,17 @@
-add_executable(vild main.cc cli_util.cc commands_env.cc commands_bench.cc commands_bench_vild.cc commands_rl.cc commands_data.cc commands_generate.cc commands_train.cc commands_score.cc commands_sweep.cc commands_table.cc)
+add_executable(vild main.cc cli_util.cc commands_env.cc commands_bench.cc commands_bench_vild.cc commands_rl.cc commands_data.cc commands_generate.cc commands_train.cc commands_score.cc commands_sweep.cc commands_table.cc commands_report.cc)
 target_link_libraries(vild PRIVATE vild_learn vild_methods vild_exp CLI11::CLI11 nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
 target_compile_definitions(vild PRIVATE VILD_CONFIG_DIR="${PROJECT_SOURCE_DIR}/configs"
                                         VILD_EXPERTS_DIR="${PROJECT_SOURCE_DIR}/experts"
                                         VILD_DATASETS_DIR="${PROJECT_SOURCE_DIR}/datasets")
 target_precompile_headers(vild REUSE_FROM vild_learn)
+
+# The commit the binary was built from (`vild --version`, `vild report`), refreshed at every build.
+add_custom_target(vild_git_commit
+                  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                          -DOUT=${CMAKE_CURRENT_BINARY_DIR}/generated/vild_git_commit.h -P ${PROJECT_SOURCE_DIR}/cmake/GitCommit.cmake
+                  BYPRODUCTS ${CMAKE_CURRENT_BINARY_DIR}/generated/vild_git_commit.h)
+add_dependencies(vild vild_git_commit)
+target_include_directories(vild PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 vild_set_warnings(vild)
 
 # LibTorch allocates and frees thousands of small tensors per update; tcmalloc serves them 4-11 % faster than

@@ -21,5 +21,6 @@ void AddTrainCommand(CLI::App& app);
 void AddScoreCommand(CLI::App& app);  // `vild score RUN...`
 void AddSweepCommand(CLI::App& app);  // `vild sweep [GRID]`
 void AddTableCommand(CLI::App& app);  // `vild table RUNS...`
+void AddReportCommand(CLI::App& app);  // `vild report RUNS...`
 
 }  // namespace vild::cli

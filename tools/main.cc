@@ -10,6 +10,7 @@
 #include "commands.h"
 #include "vild/core/files.h"
 #include "vild/core/runtime.h"
+#include "vild_git_commit.h"
 
 int main(int argc, char** argv) {
   vild::ConfigureRuntime();
@@ -17,7 +18,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   // The libraries that set the speed, for bug reports and benchmark notes.
   app.set_version_flag("--version", [] {
-    return "vild 0.1.0 (LibTorch " TORCH_VERSION ", " + vild::cli::RuntimeLabel() + ")";
+    return "vild 0.1.0 (commit " VILD_GIT_COMMIT ", LibTorch " TORCH_VERSION ", " + vild::cli::RuntimeLabel() + ")";
   });
   vild::cli::AddEnvsCommand(app);
   vild::cli::AddDemoCommand(app);
@@ -29,6 +30,7 @@ int main(int argc, char** argv) {
   vild::cli::AddScoreCommand(app);
   vild::cli::AddSweepCommand(app);
   vild::cli::AddTableCommand(app);
+  vild::cli::AddReportCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -18,11 +18,12 @@ ProgressLog ReadProgressLog(const std::string& path) {
   std::string line;
   if (!std::getline(in, line)) throw std::invalid_argument(path + ": empty file");
   const std::vector<std::string> header = SplitCsvLine(line);
-  int steps_col = -1, eval_col = -1;
+  int steps_col = -1, eval_col = -1, wall_col = -1;
   std::vector<size_t> context_cols;  // in context order
   for (size_t i = 0; i < header.size(); ++i) {
     if (header[i] == "time/total_timesteps") steps_col = static_cast<int>(i);
     if (header[i] == "eval/mean_reward") eval_col = static_cast<int>(i);
+    if (header[i] == "time/time_elapsed") wall_col = static_cast<int>(i);
     if (header[i] == "eval/context_" + std::to_string(context_cols.size())) context_cols.push_back(i);
   }
   if (steps_col < 0 || eval_col < 0) {
@@ -35,14 +36,17 @@ ProgressLog ReadProgressLog(const std::string& path) {
     if (f.size() != header.size()) continue;
     try {
       log.steps = std::stoll(f[static_cast<size_t>(steps_col)]);
+      const std::string wall = wall_col >= 0 ? f[static_cast<size_t>(wall_col)] : std::string();
+      log.seconds = wall.empty() ? NAN : std::stod(wall);
       if (f[static_cast<size_t>(eval_col)].empty()) continue;
       log.evals.emplace_back(log.steps, std::stod(f[static_cast<size_t>(eval_col)]));
+      log.eval_seconds.push_back(log.seconds);
       for (size_t c = 0; c < context_cols.size(); ++c) {
         if (!f[context_cols[c]].empty()) log.contexts[c].emplace_back(log.steps, std::stod(f[context_cols[c]]));
       }
     } catch (const std::exception&) {
       throw std::invalid_argument(path + ": line " + std::to_string(row) + ": not a number in time/total_timesteps, "
-                                  "eval/mean_reward or eval/context_*");
+                                  "time/time_elapsed, eval/mean_reward or eval/context_*");
     }
   }
   return log;

@@ -127,13 +127,6 @@ std::string Fixed(double v, int digits = 0) {
 // Digits for a score: the paper prints whole numbers; Pendulum-scale rewards too; keep one decimal below 100.
 int DigitsFor(double mean) { return std::isfinite(mean) && std::abs(mean) < 100 ? 1 : 0; }
 
-std::string NoiseTitle(const std::string& noise) {
-  if (noise == "gaussian") return "Gaussian noise";
-  if (noise == "tsd") return "TSD noise";
-  if (noise == "pd-gain") return "PD-gain noise";
-  return noise.empty() ? "unknown noise" : noise + " noise";
-}
-
 // The paper's row order and names (Table 3); other methods follow in first-seen order under their own names.
 const std::vector<std::pair<std::string, std::string>>& PaperRows() {
   static const std::vector<std::pair<std::string, std::string>> rows = {
@@ -141,13 +134,6 @@ const std::vector<std::pair<std::string, std::string>>& PaperRows() {
       {"gail", "GAIL"}, {"vail", "VAIL"}, {"infogail", "InfoGAIL (mean ctx)"}, {"infogail-best", "InfoGAIL (best ctx)"},
       {"bc", "BC"}, {"bcd", "BC-D"}, {"coteaching", "Co-teaching"}};
   return rows;
-}
-
-std::string DisplayName(const std::string& method) {
-  for (const auto& [id, name] : PaperRows()) {
-    if (id == method) return name;
-  }
-  return method;
 }
 
 // Whether a run's score counts: finished, or (partial) still going.
@@ -202,6 +188,20 @@ void Normalise(const std::vector<RunRecord>& runs, const TableOptions& options, 
 }
 
 }  // namespace
+
+std::string NoiseTitle(const std::string& noise) {
+  if (noise == "gaussian") return "Gaussian noise";
+  if (noise == "tsd") return "TSD noise";
+  if (noise == "pd-gain") return "PD-gain noise";
+  return noise.empty() ? "unknown noise" : noise + " noise";
+}
+
+std::string MethodDisplayName(const std::string& method) {
+  for (const auto& [id, name] : PaperRows()) {
+    if (id == method) return name;
+  }
+  return method;
+}
 
 std::vector<RunRecord> CollectRuns(const std::vector<std::string>& paths, int last) {
   std::vector<RunRecord> out;
@@ -359,7 +359,7 @@ std::string TableMarkdown(const Table& t) {
       bool any = false;
       for (const std::string& e : envs) any |= t.cells.count({e, noise, m}) > 0;
       if (!any) continue;
-      out << "| " << DisplayName(m) << " |";
+      out << "| " << MethodDisplayName(m) << " |";
       for (const std::string& e : envs) {
         const auto it = t.cells.find({e, noise, m});
         std::string ours = " ";
@@ -401,7 +401,7 @@ std::string TableMarkdown(const Table& t) {
   if (!t.normalised.empty()) {
     out << "\n| normalised score | IQM | 95 % CI | runs | tasks |\n|---|---|---|---|---|\n";
     for (const MethodAggregate& a : t.normalised) {
-      out << "| " << DisplayName(a.method) << " | " << Fixed(a.iqm, 2) << " | [" << Fixed(a.ci.lo, 2) << ", "
+      out << "| " << MethodDisplayName(a.method) << " | " << Fixed(a.iqm, 2) << " | [" << Fixed(a.ci.lo, 2) << ", "
           << Fixed(a.ci.hi, 2) << "] | " << a.runs << " | " << a.tasks << " |\n";
     }
     out << "\nNormalised: (score − random) / (best demonstrator − random) per task; interquartile mean over the runs "

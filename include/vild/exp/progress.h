@@ -2,6 +2,7 @@
 // A run directory as the trainer leaves it, read back: progress.csv's evaluations and config.yaml's labels.
 // One reader for `vild score`, `vild sweep`'s status and `vild table`.
 
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <utility>
@@ -13,7 +14,9 @@ using Evaluations = std::vector<std::pair<int64_t, double>>;  // (env steps, mea
 
 struct ProgressLog {
   int64_t steps = 0;                  // time/total_timesteps of the last row
+  double seconds = NAN;               // time/time_elapsed of the last row (NaN: not logged)
   Evaluations evals;                  // eval/mean_reward of each evaluation row
+  std::vector<double> eval_seconds;   // time/time_elapsed of each evaluation row (NaN: not logged)
   std::vector<Evaluations> contexts;  // InfoGAIL: eval/context_0, eval/context_1, ... on the evaluation rows
 };
 

@@ -35,6 +35,10 @@ struct RunRecord {
 // per score (100, the paper's).
 std::vector<RunRecord> CollectRuns(const std::vector<std::string>& paths, int last = 100);
 
+// The paper's names: "VILD (IS)", "MaxEnt-IRL", ... (a method it does not know: its own id); "Gaussian noise", ...
+std::string MethodDisplayName(const std::string& method);
+std::string NoiseTitle(const std::string& noise);
+
 // The paper's budget for a task and method (vild_method.md §1.11): 1M steps for Humanoid's SAC and for the
 // offline methods' gradient steps, 5M otherwise. A run planned for fewer is labelled scaled.
 int64_t PaperBudget(const std::string& env, const std::string& method);
