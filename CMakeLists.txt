@@ -11,6 +11,7 @@ option(VILD_BUILD_TESTS "Build the GoogleTest suite" ${VILD_STANDALONE})
 option(VILD_BUILD_CLI "Build the vild command-line tool" ${VILD_STANDALONE})
 option(VILD_WARNINGS_AS_ERRORS "Treat warnings in vild's own targets as errors" OFF)
 option(VILD_FUZZ "Build the libFuzzer targets in fuzz/ (clang; scripts/fuzz.sh)" OFF)
+option(VILD_MPI "Sweeps across the ranks of an mpirun (OpenMPI; off: the build and behaviour without MPI)" ON)
 option(VILD_TCMALLOC "Link the vild CLI against tcmalloc when found (faster LibTorch updates: docs/benchmarks.md)" ON)
 
 set(CMAKE_CXX_STANDARD 17)
@@ -35,6 +36,13 @@ find_package(Torch REQUIRED)
 find_package(yaml-cpp REQUIRED)
 enable_language(C)  # FindHDF5 probes the C library with a C test program
 find_package(HDF5 REQUIRED COMPONENTS C)
+if(VILD_MPI)
+  find_package(MPI COMPONENTS CXX)
+  if(NOT MPI_CXX_FOUND)
+    message(WARNING "VILD_MPI: no MPI found (scripts/setup.sh installs OpenMPI); building without MPI")
+    set(VILD_MPI OFF)
+  endif()
+endif()
 
 # HDF5 (demonstration files): the imported target when FindHDF5 provides one, else its variables.
 if(TARGET hdf5::hdf5)

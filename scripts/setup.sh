@@ -9,6 +9,7 @@ PACKAGES=(
   libmujoco-dev libqhull-dev libbox2d-dev
   libhdf5-dev libcli11-dev nlohmann-json3-dev libyaml-cpp-dev
   libgtest-dev libgmock-dev libbenchmark-dev libgoogle-perftools-dev
+  libopenmpi-dev openmpi-bin                  # sweeps across the ranks of an mpirun (CMake VILD_MPI)
   chromium fonts-liberation python3-websocket python3-crc32c  # tests: the report in a browser; TensorBoard checksums
 )
 

@@ -31,6 +31,7 @@ vild_set_warnings(vild_env)
 add_library(vild_data
   core/files.cc
   core/stats.cc
+  core/tensorboard.cc
   data/dataset.cc
   data/h5.cc
   data/hdf5_isolation.cc
@@ -58,6 +59,12 @@ add_library(vild_exp exp/progress.cc exp/report.cc exp/svg_plot.cc exp/sweep.cc 
 target_include_directories(vild_exp PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(vild_exp PUBLIC vild_data PRIVATE vild_yaml nlohmann_json::nlohmann_json yaml-cpp)
 vild_set_warnings(vild_exp)
+# Sweeps across MPI ranks (VILD_MPI): rank 0 hands out the jobs (exp/sweep_mpi.h).
+if(VILD_MPI)
+  add_library(vild_exp_mpi exp/sweep_mpi.cc)
+  target_link_libraries(vild_exp_mpi PUBLIC vild_exp PRIVATE MPI::MPI_CXX)
+  vild_set_warnings(vild_exp_mpi)
+endif()
 
 # --- vild_learn: networks and RL (LibTorch). Torch's headers are heavy: one precompiled header for all. ---
 add_library(vild_learn

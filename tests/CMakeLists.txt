@@ -70,6 +70,18 @@ add_test(NAME cli.ReportWritesOnePageAndThreeSvgFigures
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/report_test.sh $<TARGET_FILE:vild> ${CMAKE_BINARY_DIR}/test-artifacts)
 set_tests_properties(cli.ReportWritesOnePageAndThreeSvgFigures PROPERTIES LABELS cli TIMEOUT 300)
 
+# TensorBoard event files of a real run (issue 33), read by an independent reader (Debian's python3-crc32c).
+add_test(NAME cli.TensorBoardEventsMatchEveryProgressRowAndResumeStartsASession
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/tensorboard_test.py $<TARGET_FILE:vild>)
+set_tests_properties(cli.TensorBoardEventsMatchEveryProgressRowAndResumeStartsASession PROPERTIES LABELS cli TIMEOUT 300)
+
+# `mpirun -np 2 vild sweep` (issue 34), in builds with VILD_MPI.
+if(VILD_MPI)
+  add_test(NAME cli.MpiSweepRunsEachJobOnceOnTwoRanksAndResumesAfterAKill
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/sweep_mpi_test.sh $<TARGET_FILE:vild>)
+  set_tests_properties(cli.MpiSweepRunsEachJobOnceOnTwoRanksAndResumesAfterAKill PROPERTIES LABELS cli TIMEOUT 600)
+endif()
+
 # The fuzz targets replayed on their seed corpus (and the native loader on files that crash or hang libhdf5 in
 # process): no crash, no hang, no sanitizer report under scripts/sanitize.sh.
 add_test(NAME fuzz.ReplayNativeLoaderCorpusAndDamagedFiles

@@ -4,6 +4,10 @@ target_compile_definitions(vild PRIVATE VILD_CONFIG_DIR="${PROJECT_SOURCE_DIR}/c
                                         VILD_EXPERTS_DIR="${PROJECT_SOURCE_DIR}/experts"
                                         VILD_DATASETS_DIR="${PROJECT_SOURCE_DIR}/datasets")
 target_precompile_headers(vild REUSE_FROM vild_learn)
+if(VILD_MPI)
+  target_link_libraries(vild PRIVATE vild_exp_mpi)
+  target_compile_definitions(vild PRIVATE VILD_WITH_MPI=1)
+endif()
 
 # The commit the binary was built from (`vild --version`, `vild report`), refreshed at every build.
 add_custom_target(vild_git_commit

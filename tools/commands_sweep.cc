@@ -7,12 +7,16 @@
 #include <map>
 #include <memory>
 #include <stdexcept>
+#include <thread>
 #include <string>
 #include <vector>
 
 #include "cli_util.h"
 #include "commands.h"
 #include "vild/exp/sweep.h"
+#ifdef VILD_WITH_MPI
+#include "vild/exp/sweep_mpi.h"
+#endif
 
 namespace vild::cli {
 
@@ -114,7 +118,8 @@ std::string Counts(const std::vector<exp::JobStatus>& st) {
   return buf;
 }
 
-void RunSweepCommand(const SweepArgs& a, const std::string& self) {
+// `executor`: null for local child processes (--jobs at a time), else the MPI ranks'.
+void RunSweepCommand(const SweepArgs& a, const std::string& self, exp::JobExecutor* executor = nullptr) {
   const exp::SweepGrid grid = GridOf(a);
   const std::vector<exp::SweepJob> jobs = exp::ExpandJobs(grid);
   const std::string budget = grid.steps ? "scaled budget: " + std::to_string(*grid.steps) + " steps per job" : "the configs' budgets";
@@ -129,7 +134,10 @@ void RunSweepCommand(const SweepArgs& a, const std::string& self) {
   options.jobs = a.jobs;
   options.threads_per_job = a.threads_per_job;
   options.vild_exe = self;
-  const bool tty = ::isatty(STDOUT_FILENO) != 0;
+  options.executor = executor;
+  if (executor != nullptr) options.jobs = executor->slots();
+  // Under mpirun rank 0's stdout is OpenMPI's pty even when mpirun's output goes to a file: plain lines there.
+  const bool tty = executor == nullptr && ::isatty(STDOUT_FILENO) != 0;
   std::printf("sweep %s: %zu jobs, %d at a time (%s)\n", grid.out_dir.c_str(), jobs.size(), options.jobs, budget.c_str());
   std::fflush(stdout);
   std::vector<exp::JobState> shown(jobs.size(), exp::JobState::kPending);
@@ -159,6 +167,36 @@ void RunSweepCommand(const SweepArgs& a, const std::string& self) {
   if (summary.failed > 0) throw std::runtime_error(std::to_string(summary.failed) + " jobs failed: `vild sweep ... --status` lists them");
 }
 
+#ifdef VILD_WITH_MPI
+// Under mpirun: rank 0 runs the sweep and hands jobs to every rank (itself included); the others serve jobs. A
+// node's cores are shared by its ranks (--threads-per-job overrides).
+void RunSweepUnderMpi(SweepArgs a, const std::string& self) {
+  if (exp::MpiRank() != 0) {
+    if (!a.status_only) exp::ServeMpiJobs(self);
+    exp::FinalizeMpi();
+    return;
+  }
+  if (a.threads_per_job == 0) {
+    const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    a.threads_per_job = std::max(1, cores / exp::MpiLocalSize());
+  }
+  std::unique_ptr<exp::JobExecutor> executor = exp::MakeMpiJobExecutor(self);
+  try {
+    RunSweepCommand(a, self, a.status_only ? nullptr : executor.get());
+  } catch (const std::exception& e) {
+    if (executor->running() > 0) {  // ranks still busy: end them all rather than leave them waiting
+      std::fprintf(stderr, "vild: error: %s\n", e.what());
+      exp::AbortMpi(1);
+    }
+    executor.reset();  // tells the other ranks to stop
+    exp::FinalizeMpi();
+    throw;
+  }
+  executor.reset();
+  exp::FinalizeMpi();
+}
+#endif
+
 }  // namespace
 
 void AddSweepCommand(CLI::App& app) {
@@ -181,6 +219,9 @@ void AddSweepCommand(CLI::App& app) {
     std::error_code ec;
     const std::string self = std::filesystem::read_symlink("/proc/self/exe", ec).string();
     if (ec) throw std::runtime_error("cannot find the vild binary (/proc/self/exe): " + ec.message());
+#ifdef VILD_WITH_MPI
+    if (exp::InitMpiIfLaunched()) return RunSweepUnderMpi(*a, self);
+#endif
     RunSweepCommand(*a, self);
   });
 }

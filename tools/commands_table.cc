@@ -24,6 +24,8 @@ struct TableArgs {
   bool no_paper = false;
   bool normalise = false;
   bool demonstrators = false;
+  bool by_task = false;
+  std::vector<std::string> methods;
   std::string out, csv;
 };
 
@@ -41,7 +43,7 @@ void RunTable(const TableArgs& a) {
     options.normalise = a.normalise;
     if (!a.no_paper) options.paper = exp::LoadPaperScores(a.paper);
     table = exp::BuildTable(exp::CollectRuns(a.paths, a.last), options);
-    md = exp::TableMarkdown(table);
+    md = a.by_task ? exp::TableByTaskMarkdown(table, a.methods) : exp::TableMarkdown(table);
   }
   if (a.out.empty()) {
     std::fputs(md.c_str(), stdout);
@@ -77,6 +79,8 @@ void AddTableCommand(CLI::App& app) {
   cmd->add_flag("--demonstrators", a->demonstrators,
                 "Tables 1-2 instead: the arguments are dataset files; each demonstrator's stored mean return, the "
                 "paper's beside");
+  cmd->add_flag("--by-task", a->by_task, "One row per task, a column pair (ours, paper) per method, numbers only");
+  cmd->add_option("--method", a->methods, "With --by-task: only these methods (e.g. vild)");
   cmd->add_option("--out", a->out, "Write the Markdown here instead of stdout");
   cmd->add_option("--csv", a->csv, "Also write one CSV row per cell");
   cmd->callback([a] { RunTable(*a); });

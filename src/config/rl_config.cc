@@ -216,7 +216,8 @@ std::vector<Field> AllFields(RlRunConfig& c) {
   std::vector<Field> f = {BindInt("steps", c.trainer.total_steps), BindInt("eval_every", c.trainer.eval_every),
                           BindInt("eval_episodes", c.trainer.eval_episodes),
                           BindInt("checkpoint_every", c.trainer.checkpoint_every),
-                          Bind("eval_async", c.trainer.eval_async), Bind("inertia", c.inertia)};
+                          Bind("eval_async", c.trainer.eval_async), Bind("tensorboard", c.trainer.tensorboard),
+                          Bind("inertia", c.inertia)};
   for (Field& a : AlgoFields(c)) f.push_back(std::move(a));
   if (!c.il.empty()) {
     f.push_back(Bind("demos", c.demos));

@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstring>
 #include <deque>
@@ -24,9 +25,31 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// Starts `exe args...` with stdout and stderr appended to `log` (truncated when `fresh`). The child dies with
-// this process (PR_SET_PDEATHSIG), so a killed sweep leaves no orphan writing into a run directory.
-pid_t Spawn(const std::string& exe, const std::vector<std::string>& args, const std::string& log, bool fresh) {
+std::string JoinArgs(const std::vector<std::string>& args) {
+  std::string s;
+  for (const std::string& a : args) s += (s.empty() ? "" : " ") + a;
+  return s;
+}
+
+void WriteSweepJson(const SweepGrid& grid, const std::vector<SweepJob>& jobs) {
+  nlohmann::json j;
+  j["format"] = "vild-sweep";
+  j["format_version"] = 1;
+  j["data_dir"] = grid.data_dir;
+  j["steps"] = grid.steps ? nlohmann::json(*grid.steps) : nlohmann::json(nullptr);  // null: the configs' budgets
+  for (const SweepMethod& m : grid.methods) j["methods"].push_back({{"name", m.name}, {"algo", m.algo}, {"set", m.overrides}});
+  for (const SweepTask& t : grid.tasks) j["tasks"].push_back({{"env", t.env}, {"noise", t.noise}});
+  j["seeds"] = grid.seeds;
+  for (const SweepJob& job : jobs) {
+    j["jobs"].push_back({{"id", job.id}, {"env", job.env}, {"noise", job.noise}, {"method", job.method},
+                         {"seed", job.seed}, {"demos", job.demos}});
+  }
+  WriteTextAtomically((fs::path(grid.out_dir) / "sweep.json").string(), j.dump(1) + "\n");
+}
+
+}  // namespace
+
+pid_t SpawnJob(const std::string& exe, const std::vector<std::string>& args, const std::string& log, bool fresh) {
   fs::create_directories(fs::path(log).parent_path());
   const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_CLOEXEC | (fresh ? O_TRUNC : O_APPEND), 0644);
   if (fd < 0) throw std::runtime_error("cannot create " + log + ": " + std::strerror(errno));
@@ -55,42 +78,63 @@ pid_t Spawn(const std::string& exe, const std::vector<std::string>& args, const 
   return pid;
 }
 
-std::string JoinArgs(const std::vector<std::string>& args) {
-  std::string s;
-  for (const std::string& a : args) s += (s.empty() ? "" : " ") + a;
-  return s;
-}
-
-void WriteSweepJson(const SweepGrid& grid, const std::vector<SweepJob>& jobs) {
-  nlohmann::json j;
-  j["format"] = "vild-sweep";
-  j["format_version"] = 1;
-  j["data_dir"] = grid.data_dir;
-  j["steps"] = grid.steps ? nlohmann::json(*grid.steps) : nlohmann::json(nullptr);  // null: the configs' budgets
-  for (const SweepMethod& m : grid.methods) j["methods"].push_back({{"name", m.name}, {"algo", m.algo}, {"set", m.overrides}});
-  for (const SweepTask& t : grid.tasks) j["tasks"].push_back({{"env", t.env}, {"noise", t.noise}});
-  j["seeds"] = grid.seeds;
-  for (const SweepJob& job : jobs) {
-    j["jobs"].push_back({{"id", job.id}, {"env", job.env}, {"noise", job.noise}, {"method", job.method},
-                         {"seed", job.seed}, {"demos", job.demos}});
+namespace {
+JobExit ExitOf(pid_t pid, int wstatus, size_t index) {
+  JobExit e;
+  e.index = index;
+  e.ok = pid > 0 && WIFEXITED(wstatus) && WEXITSTATUS(wstatus) == 0;
+  if (!e.ok) {
+    e.why = WIFSIGNALED(wstatus) ? "killed by signal " + std::to_string(WTERMSIG(wstatus))
+                                 : "exited with status " + std::to_string(WEXITSTATUS(wstatus));
   }
-  WriteTextAtomically((fs::path(grid.out_dir) / "sweep.json").string(), j.dump(1) + "\n");
+  return e;
 }
-
-// Waits for `pid`; true when it exited with status 0.
-bool Wait(pid_t pid) {
-  int status = 0;
-  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
-  }
-  return WIFEXITED(status) && WEXITSTATUS(status) == 0;
-}
-
 }  // namespace
+
+JobExit WaitJob(pid_t pid, size_t index) {
+  int status = 0;
+  pid_t r;
+  while ((r = ::waitpid(pid, &status, 0)) < 0 && errno == EINTR) {
+  }
+  return ExitOf(r, status, index);
+}
+
+LocalJobExecutor::LocalJobExecutor(std::string exe, int slots) : exe_(std::move(exe)), slots_(std::max(1, slots)) {}
+
+void LocalJobExecutor::Start(const JobLaunch& job) {
+  children_[SpawnJob(exe_, job.args, job.log, job.fresh)] = job.index;
+}
+
+std::vector<JobExit> LocalJobExecutor::Reap() {
+  std::vector<JobExit> ended;
+  for (auto it = children_.begin(); it != children_.end();) {
+    int wstatus = 0;
+    const pid_t r = ::waitpid(it->first, &wstatus, WNOHANG);
+    if (r == 0 || (r < 0 && errno == EINTR)) {
+      ++it;
+      continue;
+    }
+    ended.push_back(ExitOf(r == it->first ? r : -1, wstatus, it->second));
+    it = children_.erase(it);
+  }
+  return ended;
+}
+
+std::vector<JobExit> LocalJobExecutor::Poll(int wait_ms) {
+  const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(wait_ms);
+  for (;;) {
+    std::vector<JobExit> ended = Reap();
+    if (!ended.empty() || children_.empty() || std::chrono::steady_clock::now() >= until) return ended;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+}
 
 SweepSummary RunSweep(const SweepGrid& grid, const SweepOptions& options, const SweepStatusSink& status) {
   grid.Validate("sweep");
   if (options.vild_exe.empty()) throw std::invalid_argument("sweep: no vild binary to run the jobs with");
-  const int slots = std::max(1, options.jobs);
+  LocalJobExecutor local(options.vild_exe, options.jobs);
+  JobExecutor& executor = options.executor != nullptr ? *options.executor : local;
+  const int slots = executor.slots();
   const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   const int threads = options.threads_per_job > 0 ? options.threads_per_job : std::max(1, cores / slots);
   const std::vector<SweepJob> jobs = ExpandJobs(grid);
@@ -116,8 +160,8 @@ SweepSummary RunSweep(const SweepGrid& grid, const SweepOptions& options, const 
     report();
     std::error_code ec;
     fs::create_directories(fs::path(d.path).parent_path(), ec);
-    const pid_t pid = Spawn(options.vild_exe, d.generate, log, true);
-    if (!Wait(pid) || !fs::exists(d.path)) {
+    const pid_t pid = SpawnJob(options.vild_exe, d.generate, log, true);
+    if (!WaitJob(pid, 0).ok || !fs::exists(d.path)) {
       const std::string why = LastErrorLine(log);
       data_error[d.path] = "dataset " + d.path + " could not be generated (`vild " + JoinArgs(d.generate) + "`" +
                            (why.empty() ? ", log " + log : ": " + why) + ")";
@@ -135,43 +179,32 @@ SweepSummary RunSweep(const SweepGrid& grid, const SweepOptions& options, const 
     queue.push_back(i);
   }
   SweepSummary summary;
-  std::map<pid_t, size_t> running;
+  std::vector<size_t> running;  // job indices
   auto last_report = std::chrono::steady_clock::now() - std::chrono::hours(1);
   while (!queue.empty() || !running.empty()) {
-    while (!queue.empty() && static_cast<int>(running.size()) < slots) {
+    while (!queue.empty() && static_cast<int>(executor.running()) < slots) {
       const size_t i = queue.front();
       queue.pop_front();
       const SweepJob& job = jobs[i];
       const bool resume = fs::exists(job.run_dir + "/checkpoint.pt");
       if (!resume && fs::exists(job.run_dir)) fs::remove_all(job.run_dir);  // no checkpoint: nothing to keep
-      running[Spawn(options.vild_exe, TrainArgs(job, grid, threads, resume), job.log, !resume)] = i;
+      executor.Start({i, TrainArgs(job, grid, threads, resume), job.log, !resume});
+      running.push_back(i);
       st[i] = JobStatus{JobState::kRunning, st[i].steps, st[i].total_steps, st[i].last_eval, ""};
       ++summary.started;
     }
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    for (auto it = running.begin(); it != running.end();) {
-      int wstatus = 0;
-      const pid_t r = ::waitpid(it->first, &wstatus, WNOHANG);
-      if (r == 0 || (r < 0 && errno == EINTR)) {
-        ++it;
-        continue;
-      }
-      const size_t i = it->second;
+    for (const JobExit& e : executor.Poll(100)) {
+      const size_t i = e.index;
+      running.erase(std::find(running.begin(), running.end(), i));
       st[i] = ReadJobStatus(jobs[i], /*probe_lock=*/false);  // its process is gone
-      const bool ok = r == it->first && WIFEXITED(wstatus) && WEXITSTATUS(wstatus) == 0;
-      if (!ok || st[i].state != JobState::kDone) {
+      if (!e.ok || st[i].state != JobState::kDone) {
         st[i].state = JobState::kFailed;
-        if (st[i].error.empty()) {
-          st[i].error = WIFSIGNALED(wstatus) ? "killed by signal " + std::to_string(WTERMSIG(wstatus))
-                                             : "exited with status " + std::to_string(WEXITSTATUS(wstatus)) +
-                                                   " (log " + jobs[i].log + ")";
-        }
+        if (st[i].error.empty()) st[i].error = (e.ok ? "exited without report.json" : e.why) + " (log " + jobs[i].log + ")";
       }
-      it = running.erase(it);
       last_report = std::chrono::steady_clock::now() - std::chrono::hours(1);  // report each change at once
     }
     if (std::chrono::duration<double>(std::chrono::steady_clock::now() - last_report).count() >= options.status_every) {
-      for (const auto& [pid, i] : running) {
+      for (const size_t i : running) {
         const JobStatus now = ReadJobStatus(jobs[i], /*probe_lock=*/false);  // a probe could fail its start
         st[i].steps = now.steps;
         st[i].total_steps = now.total_steps;

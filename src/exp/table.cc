@@ -415,6 +415,48 @@ std::string TableMarkdown(const Table& t) {
   return out.str();
 }
 
+std::string TableByTaskMarkdown(const Table& t, const std::vector<std::string>& methods) {
+  std::vector<std::string> cols;
+  for (const std::string& m : t.methods) {
+    if (methods.empty() || std::find(methods.begin(), methods.end(), m) != methods.end()) cols.push_back(m);
+  }
+  std::ostringstream out;
+  out << "| task |";
+  for (const std::string& m : cols) out << " " << (cols.size() == 1 ? "ours" : MethodDisplayName(m)) << " | paper |";
+  out << "\n|---|";
+  for (size_t i = 0; i < cols.size(); ++i) out << "---|---|";
+  out << "\n";
+  bool any_scaled = false;
+  for (const auto& [env, noise] : t.tasks) {
+    std::string row = "| " + env + " (" + NoiseTitle(noise).substr(0, NoiseTitle(noise).find(" noise")) + ") |";
+    bool any = false;
+    for (const std::string& m : cols) {
+      const auto it = t.cells.find({env, noise, m});
+      std::string ours = " ", paper = " ";
+      if (it != t.cells.end()) {
+        const Cell& c = it->second;
+        const int d = DigitsFor(c.ours.mean);
+        if (!c.scores.empty()) {
+          any = true;
+          ours = Fixed(c.ours.mean, d) + (c.scores.size() > 1 ? " ± " + Fixed(c.ours.se, d) : std::string()) + " (" +
+                 std::to_string(c.scores.size()) + ")";
+          if (c.scaled) {
+            ours += " †";
+            any_scaled = true;
+          }
+        }
+        if (c.paper) paper = Fixed(c.paper->mean, DigitsFor(c.paper->mean)) + " ± " + Fixed(c.paper->se, DigitsFor(c.paper->mean));
+      }
+      row += " " + ours + " | " + paper + " |";
+    }
+    if (any) out << row << "\n";
+  }
+  out << "\nMean ± standard error over seeds (seeds in brackets) of each run's mean of its last 100 evaluations.";
+  if (any_scaled) out << " †: a scaled budget, below the paper's.";
+  out << "\n";
+  return out.str();
+}
+
 std::string TableCsv(const Table& t) {
   std::ostringstream out;
   out << "env,noise,method,runs,running,failed,missing,mean,se,bold,p_vs_best,steps,scaled,paper_mean,paper_se\n";

@@ -255,6 +255,14 @@ void Trainer::WriteRow(Row row) {
     }
     AppendLine(config_.out_dir + "/progress.csv", line);
   }
+  if (tensorboard_) {
+    std::vector<std::pair<std::string, double>> scalars;
+    for (const std::string& k : csv_keys_) {
+      const auto it = row.find(k);
+      if (it != row.end() && k != "time/total_timesteps") scalars.emplace_back(k, it->second);
+    }
+    tensorboard_->Scalars(static_cast<int64_t>(row["time/total_timesteps"]), scalars);
+  }
   if (progress_) {
     ProgressInfo p{static_cast<int64_t>(row["time/total_timesteps"]), config_.total_steps, row["time/fps"],
                    row["time/time_elapsed"], evals_.empty() ? 0.0 : evals_.back().second, !evals_.empty()};
@@ -281,6 +289,11 @@ void Trainer::Run(bool resume) {
     WriteTextAtomically(dir + "/monitor.csv", MonitorHeader());
     next_eval_ = 0;
     next_checkpoint_ = config_.checkpoint_every;
+  }
+  if (!dir.empty() && config_.tensorboard) {
+    tensorboard_ = std::make_unique<TensorBoardWriter>(dir);
+    // TensorBoard drops what earlier files logged after the rows progress.csv keeps (steps < next_eval_).
+    if (resume) tensorboard_->SessionStart(next_eval_ - 1);
   }
   const auto start = Clock::now();
   const double elapsed_before = elapsed_s_;

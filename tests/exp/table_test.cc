@@ -18,6 +18,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
+using ::testing::Not;
 using testing_util::ErrorOf;
 using testing_util::TempDir;
 
@@ -127,6 +128,17 @@ TEST_F(TableTest, PaperColumnComesFromTheShippedCsv) {
   EXPECT_DOUBLE_EQ(t.cells.at({"HalfCheetah-v2", "tsd", "vild"}).paper->mean, 4394.0);
   EXPECT_THAT(TableMarkdown(t), HasSubstr("| 4394 (136) |"));
   EXPECT_THAT(TableCsv(t), HasSubstr("HalfCheetah-v2,tsd,vild,1,0,0,0,3,,1,,5000000,0,4394,136"));
+}
+
+TEST_F(TableTest, ByTaskTableHasOneRowPerTaskOursAndPaperForOneMethod) {
+  Run("v1", "vild", 1, 5, 1.0);  // scores 3 and 5: 4 ± 1
+  Run("v2", "vild", 2, 5, 3.0);
+  Run("g", "gail", 1, 5, 0.0);
+  TableOptions o;
+  o.paper = LoadPaperScores(std::string(VILD_TEST_SOURCE_DIR) + "/configs/sweeps/table3_paper.csv");
+  const std::string md = TableByTaskMarkdown(BuildTable(CollectRuns({dir_.path().string()}), o), {"vild"});
+  EXPECT_THAT(md, HasSubstr("| task | ours | paper |\n|---|---|---|\n| HalfCheetah-v2 (TSD) | 4.0 ± 1.0 (2) | 4394 ± 136 |\n"));
+  EXPECT_THAT(md, Not(HasSubstr("GAIL")));
 }
 
 // Pendulum runs on the shipped dataset: a run at the best demonstrator's return normalises to 1, one at the

@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "vild/exp/job_executor.h"
+
 namespace vild::exp {
 
 // One task: an env and the noise types of its demonstration sets.
@@ -98,6 +100,9 @@ struct SweepOptions {
   int threads_per_job = 0;     // 0: the machine's cores / jobs, at least 1
   std::string vild_exe;        // the `vild` binary the jobs run (the CLI passes its own)
   double status_every = 2.0;   // seconds between status callbacks
+  // Where the jobs run; null: `jobs` child processes on this machine (LocalJobExecutor). An MPI executor runs them
+  // on the ranks of an mpirun instead (its slots() replace `jobs`).
+  JobExecutor* executor = nullptr;
 };
 
 // One status callback: every job's status, in ExpandJobs order, and the seconds since the sweep started.

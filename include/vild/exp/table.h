@@ -106,6 +106,9 @@ double RandomPolicyReturn(const std::string& env, int episodes);
 Table BuildTable(const std::vector<RunRecord>& runs, const TableOptions& options);
 // One Markdown table per noise type: methods as rows, per task our "mean (SE)" and the paper's.
 std::string TableMarkdown(const Table& table);
+// One row per task (env and noise), a column pair (ours, paper) per method of `methods` (empty: all); with one
+// method the columns are "ours | paper". Numbers only: "4080 ± 63 (9)".
+std::string TableByTaskMarkdown(const Table& table, const std::vector<std::string>& methods);
 // One row per cell: env,noise,method,runs,running,failed,missing,mean,se,bold,p_vs_best,steps,scaled,paper_mean,paper_se
 std::string TableCsv(const Table& table);
 

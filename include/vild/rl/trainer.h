@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "vild/core/tensorboard.h"
 #include "vild/rl/agent.h"
 #include "vild/rl/reward_learner.h"
 
@@ -28,6 +29,8 @@ struct TrainerConfig {
   // Evaluate a snapshot of the policy on a second thread while training goes on: the same numbers and rows
   // (each row is written once its evaluation ends), the protocol's 10 greedy episodes off the critical path.
   bool eval_async = true;
+  // Also write each progress.csv row as a TensorBoard event (<out_dir>/events.out.tfevents.*, vild/core/tensorboard.h).
+  bool tensorboard = true;
   std::string out_dir;                // run directory (created); empty: no files
   void Validate() const;
 };
@@ -113,6 +116,7 @@ class Trainer {
   // them too (a resumed run's first row then equals a straight run's).
   Metrics last_train_, last_hooks_;
   std::vector<std::string> csv_keys_;
+  std::unique_ptr<TensorBoardWriter> tensorboard_;  // when out_dir is set and config_.tensorboard
   std::optional<PendingEval> pending_;
 };
 
