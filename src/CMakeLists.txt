@@ -84,6 +84,7 @@ add_library(vild_learn
   nn/optim.cc
   nn/sharded.cc
   rl/agent.cc
+  rl/collective.cc
   rl/gae.cc
   rl/on_policy.cc
   rl/ppo.cc
@@ -96,6 +97,13 @@ target_include_directories(vild_learn SYSTEM PUBLIC ${TORCH_INCLUDE_DIRS})
 target_link_libraries(vild_learn PUBLIC vild_env vild_data ${TORCH_LIBRARIES} ${CMAKE_DL_LIBS} PRIVATE vild_yaml nlohmann_json::nlohmann_json yaml-cpp)
 target_precompile_headers(vild_learn PUBLIC <torch/torch.h>)
 vild_set_warnings(vild_learn)
+# Data-parallel training on MPI (VILD_MPI): the Collective on MPI_COMM_WORLD (rl/collective_mpi.h).
+if(VILD_MPI)
+  add_library(vild_learn_mpi rl/collective_mpi.cc)
+  target_link_libraries(vild_learn_mpi PUBLIC vild_learn MPI::MPI_CXX)
+  target_precompile_headers(vild_learn_mpi REUSE_FROM vild_learn)
+  vild_set_warnings(vild_learn_mpi)
+endif()
 
 # --- vild_methods: the imitation methods, one file each, registering themselves (il/method.h). An object
 # library, so that every method's registration is linked into each program that links it. ---

@@ -75,8 +75,16 @@ add_test(NAME cli.TensorBoardEventsMatchEveryProgressRowAndResumeStartsASession
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/tensorboard_test.py $<TARGET_FILE:vild>)
 set_tests_properties(cli.TensorBoardEventsMatchEveryProgressRowAndResumeStartsASession PROPERTIES LABELS cli TIMEOUT 300)
 
-# `mpirun -np 2 vild sweep` (issue 34), in builds with VILD_MPI.
+# `mpirun -np 2 vild sweep` (issue 34), in builds with VILD_MPI; the data-parallel updates under mpirun -np 2.
 if(VILD_MPI)
+  add_executable(vild_mpi_tests mpi/trpo_data_parallel_test.cc)
+  target_link_libraries(vild_mpi_tests PRIVATE vild_learn_mpi GTest::gtest)
+  target_precompile_headers(vild_mpi_tests REUSE_FROM vild_learn)
+  vild_set_warnings(vild_mpi_tests)
+  add_test(NAME mpi.DataParallelTrpoOnTwoRanksEqualsOneProcess
+           COMMAND mpirun -np 2 --allow-run-as-root --oversubscribe --bind-to none $<TARGET_FILE:vild_mpi_tests>)
+  set_tests_properties(mpi.DataParallelTrpoOnTwoRanksEqualsOneProcess PROPERTIES LABELS mpi TIMEOUT 300
+                       ENVIRONMENT "OMPI_MCA_btl_vader_single_copy_mechanism=none;OMPI_MCA_rmaps_base_oversubscribe=1")
   add_test(NAME cli.MpiSweepRunsEachJobOnceOnTwoRanksAndResumesAfterAKill
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/sweep_mpi_test.sh $<TARGET_FILE:vild>)
   set_tests_properties(cli.MpiSweepRunsEachJobOnceOnTwoRanksAndResumesAfterAKill PROPERTIES LABELS cli TIMEOUT 600)

@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "internal.h"
+#include "vild/rl/collective.h"
 #include "vild/rl/gae.h"
 
 namespace vild::rl {
@@ -77,7 +78,7 @@ void OnPolicyCollector::Load(torch::serialize::InputArchive& archive) {
 }
 
 Advantages EstimateAdvantages(nn::ValueNetImpl& value, const OnPolicyBatch& batch, double gamma, double lambda,
-                              bool timeout_as_terminal) {
+                              bool timeout_as_terminal, Collective* comm) {
   torch::Tensor values, next_values;
   {
     torch::NoGradGuard no_grad;
@@ -92,7 +93,16 @@ Advantages EstimateAdvantages(nn::ValueNetImpl& value, const OnPolicyBatch& batc
   torch::Tensor adv = torch::tensor(gae.advantages);  // (T)
   out.returns = torch::tensor(gae.returns);            // (T)
   out.explained_variance = ExplainedVariance(values, out.returns);
-  out.advantages = (adv - adv.mean()) / (adv.std() + 1e-8);
+  if (comm == nullptr || comm->size() == 1) {
+    out.advantages = (adv - adv.mean()) / (adv.std() + 1e-8);
+    return out;
+  }
+  // The batch's mean and (unbiased, as torch's std) standard deviation over every worker's rows.
+  double moments[3] = {static_cast<double>(adv.size(0)), adv.sum().item<double>(), adv.pow(2).sum().item<double>()};
+  comm->SumInPlace(moments, 3);
+  const double mean = moments[1] / moments[0];
+  const double std = std::sqrt(std::max(0.0, (moments[2] - moments[0] * mean * mean) / (moments[0] - 1.0)));
+  out.advantages = (adv - mean) / (std + 1e-8);
   return out;
 }
 

@@ -77,8 +77,11 @@ double Trpo::UpdateValue(const torch::Tensor& obs, const torch::Tensor& returns)
       const torch::Tensor loss = (value_->forward(obs.index_select(0, idx)) - returns.index_select(0, idx)).pow(2).mean();
       value_opt_->zero_grad();
       loss.backward();
+      if (comm_ != nullptr && comm_->size() > 1) {  // the mean gradient over the workers' mini-batches
+        for (torch::Tensor& p : value_->parameters()) p.mutable_grad() = RowMean(comm_, p.grad(), idx.size(0));
+      }
       value_opt_->step();
-      loss_sum += loss.item<double>();
+      loss_sum += RowMean(comm_, loss.item<double>(), idx.size(0));
       ++batches;
     }
   }
@@ -123,7 +126,8 @@ std::function<torch::Tensor(const torch::Tensor&)> Trpo::FisherOperator(const to
     for (const auto& p : params) p_count += p.numel();
     const int64_t act_dim = mean.size(1);
     extra = torch::zeros({p_count});
-    extra.slice(0, act_dim, std::min(obs.size(0) * act_dim, p_count)).fill_(2.0);  // our order is the reference's
+    const int64_t rows = static_cast<int64_t>(std::llround(Sum(comm_, static_cast<double>(obs.size(0)))));  // all workers'
+    extra.slice(0, act_dim, std::min(rows * act_dim, p_count)).fill_(2.0);  // our order is the reference's
   }
   return [=](const torch::Tensor& v) mutable {  // mutable: net is a non-const handle
     std::vector<torch::Tensor> dtheta(net_params.size());
@@ -152,16 +156,17 @@ TrpoMetrics Trpo::Update(const OnPolicyBatch& batch) {
 
   // --- Advantages: GAE(lambda) with the value net before its update ---
   const Advantages est =
-      EstimateAdvantages(*value_, batch, config_.gamma, config_.gae_lambda, config_.timeout_as_terminal);
+      EstimateAdvantages(*value_, batch, config_.gamma, config_.gae_lambda, config_.timeout_as_terminal, comm_);
   const torch::Tensor& adv = est.advantages;     // (T)
   const torch::Tensor& returns = est.returns;    // (T)
-  m.explained_variance = est.explained_variance;
+  m.explained_variance = RowMean(comm_, est.explained_variance, batch.size());
 
   // --- Value net (3 shuffled epochs, batch 128) beside the policy step: neither reads what the other writes ---
   // (the reference trains the value net first; the policy step uses the advantages from the old value net and
   // draws nothing from the generator, so the order does not change a number).
+  const bool parallel = comm_ != nullptr && comm_->size() > 1;  // reductions from one thread, in one order
   nn::RunConcurrently(
-      config_.update_threads > 1, [&] { m.value_loss = UpdateValue(obs, returns); },
+      config_.update_threads > 1 && !parallel, [&] { m.value_loss = UpdateValue(obs, returns); },
       [&] { PolicyStep(obs, act, adv, m); });
   return m;
 }
@@ -181,11 +186,13 @@ void Trpo::PolicyStep(const torch::Tensor& obs, const torch::Tensor& act, const 
     const torch::Tensor ratio = torch::exp(dist.LogProb(act) - old_log_prob);  // (T)
     return (ratio * adv).mean() + config_.entropy_coef * dist.Entropy().mean();
   };
+  const int64_t rows = obs.size(0);  // this worker's share; every mean below is over all workers' rows
   const torch::Tensor loss = surrogate();
-  m.surrogate_before = loss.item<double>();
-  const torch::Tensor g = nn::FlatGrad(torch::autograd::grad({loss}, params));  // (P)
+  m.surrogate_before = RowMean(comm_, loss.item<double>(), rows);
+  const torch::Tensor g = RowMean(comm_, nn::FlatGrad(torch::autograd::grad({loss}, params)), rows);  // (P)
 
-  const auto fisher = FisherOperator(obs);
+  const auto local_fisher = FisherOperator(obs);
+  const auto fisher = [&](const torch::Tensor& v) { return RowMean(comm_, local_fisher(v), rows); };  // (P)
   const torch::Tensor step_dir = ConjugateGradient(fisher, g, config_.cg_iterations, config_.cg_residual_tol);  // (P) ~ F^{-1} g
   const double shs = 0.5 * step_dir.dot(fisher(step_dir)).item<double>();
   const torch::Tensor full_step = step_dir * std::sqrt(config_.max_kl / std::max(shs, 1e-12));  // (P)
@@ -199,10 +206,10 @@ void Trpo::PolicyStep(const torch::Tensor& obs, const torch::Tensor& act, const 
     for (int k = 0; k < config_.line_search_steps; ++k, fraction *= 0.5) {
       nn::SetFlatParameters(params, theta_old + fraction * full_step);
       ++m.line_search_evals;
-      const double value = surrogate().item<double>();
+      const double value = RowMean(comm_, surrogate().item<double>(), rows);
       const double actual = value - m.surrogate_before;
       const double expected = expected_full * fraction;
-      const double kl = old_dist.KlTo(policy_->forward(obs)).mean().item<double>();
+      const double kl = RowMean(comm_, old_dist.KlTo(policy_->forward(obs)).mean().item<double>(), rows);
       const bool kl_ok = config_.max_kl_ratio <= 0 || kl <= config_.max_kl_ratio * config_.max_kl;
       if (actual > 0 && expected > 0 && actual / expected > config_.accept_ratio && kl_ok) {
         m.step_fraction = fraction;
@@ -214,10 +221,16 @@ void Trpo::PolicyStep(const torch::Tensor& obs, const torch::Tensor& act, const 
     if (m.step_fraction == 0.0) nn::SetFlatParameters(params, theta_old);  // no acceptable step: keep the old policy
     policy_->ProjectLogStd();  // the forward pass already clamped to the floor; the parameter follows
     const nn::DiagGaussian dist = policy_->forward(obs);
-    m.entropy = dist.Entropy().mean().item<double>();
-    m.std_mean = torch::exp(dist.log_std).mean().item<double>();
-    m.mean_saturation = nn::MeanSaturation(dist.mean);
+    m.entropy = RowMean(comm_, dist.Entropy().mean().item<double>(), rows);
+    m.std_mean = RowMean(comm_, torch::exp(dist.log_std).mean().item<double>(), rows);
+    m.mean_saturation = RowMean(comm_, nn::MeanSaturation(dist.mean), rows);
   }
+}
+
+void Trpo::set_collective(Collective* comm) {
+  comm_ = comm;
+  BroadcastParameters(comm_, policy_->parameters());
+  BroadcastParameters(comm_, value_->parameters());
 }
 
 void Trpo::Save(torch::serialize::OutputArchive& archive) const {

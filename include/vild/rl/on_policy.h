@@ -54,9 +54,11 @@ struct Advantages {
   double explained_variance = 0.0;
 };
 
-// GAE with the value net as it is before this iteration's update (the reference code's order).
+class Collective;
+// GAE with the value net as it is before this iteration's update (the reference code's order). With data-parallel
+// workers (`comm`) each holds its own trajectories; the normalisation uses the mean and std over all of them.
 Advantages EstimateAdvantages(nn::ValueNetImpl& value, const OnPolicyBatch& batch, double gamma, double lambda,
-                              bool timeout_as_terminal);
+                              bool timeout_as_terminal, Collective* comm = nullptr);
 
 // 1 - Var(returns - values) / Var(returns): SB3's explained_variance.
 double ExplainedVariance(const torch::Tensor& values, const torch::Tensor& returns);

@@ -12,6 +12,7 @@
 
 #include "vild/env/env.h"
 #include "vild/nn/policies.h"
+#include "vild/rl/collective.h"
 #include "vild/rl/on_policy.h"
 
 namespace vild::rl {
@@ -80,6 +81,14 @@ class Trpo {
   at::Generator& generator() { return gen_; }
   const TrpoConfig& config() const { return config_; }
 
+  // Data-parallel workers (null: one process). Each worker updates on its own share of the batch, all shares of
+  // equal size; the gradient, every Fisher-vector product, the surrogate and KL of the line search and the
+  // advantages' normalisation are combined over the workers, so each takes the same step (the one a single process
+  // takes on the whole batch, up to float32 summation order), and the value net's mini-batch gradients are
+  // averaged. The policy step and the value epochs then run one after the other (the reductions keep one order).
+  // Call before the first update; it broadcasts rank 0's parameters.
+  void set_collective(Collective* comm);
+
   void Save(torch::serialize::OutputArchive& archive) const;
   void Load(torch::serialize::InputArchive& archive);
 
@@ -93,6 +102,7 @@ class Trpo {
   nn::ValueNet value_{nullptr};
   std::unique_ptr<torch::optim::Adam> value_opt_;
   at::Generator gen_;
+  Collective* comm_ = nullptr;
 };
 
 }  // namespace vild::rl

@@ -1,0 +1,41 @@
+#pragma once
+// Data-parallel training of one run across processes (issue 34): each of R workers steps its own envs for its
+// share of the batch, and the updates combine what the workers computed with sums over all of them (the scheme of
+// OpenAI baselines' TRPO-MPI). The RL code sees only this interface; the MPI implementation lives apart
+// (vild/rl/collective_mpi.h, builds with VILD_MPI). A null Collective* means one process: no reductions.
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include <torch/torch.h>
+
+namespace vild::rl {
+
+class Collective {
+ public:
+  virtual ~Collective() = default;
+  virtual int rank() const = 0;
+  virtual int size() const = 0;
+  // Element-wise sums over the workers, in place; every worker gets the same bits.
+  virtual void SumInPlace(double* data, size_t n) = 0;
+  virtual void SumInPlace(float* data, size_t n) = 0;
+  // Worker `root`'s values to everyone.
+  virtual void Broadcast(float* data, size_t n, int root) = 0;
+};
+
+// The helpers the updates use; each is the identity (no call) when `c` is null or has one worker.
+double Sum(Collective* c, double v);
+// Sum over workers of a f32 tensor (copied to a contiguous f32 tensor first); same shape.
+torch::Tensor Sum(Collective* c, const torch::Tensor& t);
+// The mean over all workers' rows of a quantity each worker computed as a mean over its own `rows` rows:
+// sum_r rows_r x_r / sum_r rows_r (exact for any split).
+double RowMean(Collective* c, double local_mean, int64_t rows);
+torch::Tensor RowMean(Collective* c, const torch::Tensor& local_mean, int64_t rows);
+// Rank 0's parameter values to every worker (the start of a data-parallel run).
+void BroadcastParameters(Collective* c, const std::vector<torch::Tensor>& params);
+// Over the workers, the sum of each one's largest |difference| between its parameters and rank 0's: the same on
+// every worker, 0 exactly when all are identical (the periodic check that the workers have not drifted apart).
+double ParameterDivergence(Collective* c, const std::vector<torch::Tensor>& params);
+
+}  // namespace vild::rl

@@ -1,0 +1,38 @@
+// MpiCollective (vild/rl/collective_mpi.h).
+#include "vild/rl/collective_mpi.h"
+
+#include <mpi.h>
+
+#include <climits>
+#include <stdexcept>
+
+namespace vild::rl {
+
+namespace {
+int Count(size_t n) {
+  if (n > static_cast<size_t>(INT_MAX)) throw std::invalid_argument("MpiCollective: more than INT_MAX values");
+  return static_cast<int>(n);
+}
+}  // namespace
+
+MpiCollective::MpiCollective() {
+  int initialized = 0;
+  MPI_Initialized(&initialized);
+  if (!initialized) throw std::runtime_error("MpiCollective: MPI is not initialised");
+  MPI_Comm_rank(MPI_COMM_WORLD, &rank_);
+  MPI_Comm_size(MPI_COMM_WORLD, &size_);
+}
+
+void MpiCollective::SumInPlace(double* data, size_t n) {
+  MPI_Allreduce(MPI_IN_PLACE, data, Count(n), MPI_DOUBLE, MPI_SUM, MPI_COMM_WORLD);
+}
+
+void MpiCollective::SumInPlace(float* data, size_t n) {
+  MPI_Allreduce(MPI_IN_PLACE, data, Count(n), MPI_FLOAT, MPI_SUM, MPI_COMM_WORLD);
+}
+
+void MpiCollective::Broadcast(float* data, size_t n, int root) {
+  MPI_Bcast(data, Count(n), MPI_FLOAT, root, MPI_COMM_WORLD);
+}
+
+}  // namespace vild::rl
