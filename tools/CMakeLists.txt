@@ -5,7 +5,8 @@ target_compile_definitions(vild PRIVATE VILD_CONFIG_DIR="${PROJECT_SOURCE_DIR}/c
                                         VILD_DATASETS_DIR="${PROJECT_SOURCE_DIR}/datasets")
 target_precompile_headers(vild REUSE_FROM vild_learn)
 if(VILD_MPI)
-  target_link_libraries(vild PRIVATE vild_exp_mpi)
+  target_sources(vild PRIVATE commands_bench_mpi.cc)
+  target_link_libraries(vild PRIVATE vild_exp_mpi vild_learn_mpi)
   target_compile_definitions(vild PRIVATE VILD_WITH_MPI=1)
 endif()
 

@@ -305,6 +305,9 @@ void AddBenchCommand(CLI::App& app) {
   rl->callback([rargs] { RunBenchRl(*rargs); });
   AddBenchVildCommand(*bench);
   AddBenchMethodsCommand(*bench);
+#ifdef VILD_WITH_MPI
+  AddBenchMpiCommand(*bench);
+#endif
 }
 
 }  // namespace vild::cli
