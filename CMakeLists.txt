@@ -11,12 +11,19 @@ option(VILD_BUILD_TESTS "Build the GoogleTest suite" ${VILD_STANDALONE})
 option(VILD_BUILD_CLI "Build the vild command-line tool" ${VILD_STANDALONE})
 option(VILD_WARNINGS_AS_ERRORS "Treat warnings in vild's own targets as errors" OFF)
 option(VILD_FUZZ "Build the libFuzzer targets in fuzz/ (clang; scripts/fuzz.sh)" OFF)
+option(VILD_PYTHON "Build the vild Python module (pybind11; python/)" ON)
 option(VILD_MPI "Sweeps across the ranks of an mpirun (OpenMPI; off: the build and behaviour without MPI)" ON)
 option(VILD_TCMALLOC "Link the vild CLI against tcmalloc when found (faster LibTorch updates: docs/benchmarks.md)" ON)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
+# The Python module links the static libraries into a shared object: they need position-independent code. -fPIC
+# for every target (not CMake's POSITION_INDEPENDENT_CODE, which gives executables -fPIE), so that the programs
+# can keep reusing vild_learn's precompiled header.
+if(VILD_PYTHON)
+  add_compile_options(-fPIC)
+endif()
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -65,4 +72,7 @@ endif()
 if(VILD_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(VILD_PYTHON AND VILD_BUILD_CLI)
+  add_subdirectory(python)  # the `vild` Python module, and its pytest suite with the tests
 endif()

@@ -10,6 +10,7 @@ PACKAGES=(
   libhdf5-dev libcli11-dev nlohmann-json3-dev libyaml-cpp-dev
   libgtest-dev libgmock-dev libbenchmark-dev libgoogle-perftools-dev
   libopenmpi-dev openmpi-bin                  # sweeps across the ranks of an mpirun (CMake VILD_MPI)
+  pybind11-dev python3-dev python3-numpy python3-pytest  # the Python module (CMake VILD_PYTHON) and its tests
   chromium fonts-liberation python3-websocket python3-crc32c  # tests: the report in a browser; TensorBoard checksums
 )
 
