@@ -11,18 +11,21 @@ if(NOT pybind11_FOUND)
   return()
 endif()
 
-pybind11_add_module(_vild NO_EXTRAS src/module.cc src/envs.cc src/data.cc src/policy.cc)
-target_link_libraries(_vild PRIVATE vild_learn vild_data vild_env)
+pybind11_add_module(_vild NO_EXTRAS src/module.cc src/envs.cc src/data.cc src/policy.cc src/train.cc)
+target_link_libraries(_vild PRIVATE vild_learn vild_methods vild_data vild_env)
+target_compile_definitions(_vild PRIVATE VILD_CONFIG_DIR="${PROJECT_SOURCE_DIR}/configs")
 set_target_properties(_vild PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python/vild)
 vild_set_warnings(_vild)
 
-# The package's Python files, copied next to the extension at every build.
+# The package's Python files, copied next to the extension at every build (when they changed).
 set(VILD_PY_FILES vild/__init__.py vild/data.py)
+set(copy_commands)
 foreach(f ${VILD_PY_FILES})
-  add_custom_command(TARGET _vild POST_BUILD
-                     COMMAND ${CMAKE_COMMAND} -E copy_if_different ${CMAKE_CURRENT_SOURCE_DIR}/${f}
-                             ${CMAKE_BINARY_DIR}/python/${f})
+  list(APPEND copy_commands COMMAND ${CMAKE_COMMAND} -E copy_if_different ${CMAKE_CURRENT_SOURCE_DIR}/${f}
+       ${CMAKE_BINARY_DIR}/python/${f})
 endforeach()
+add_custom_target(vild_python_files ALL ${copy_commands})
+add_dependencies(_vild vild_python_files)
 
 if(VILD_BUILD_TESTS)
   add_executable(vild_env_trace tests/env_trace.cc)

@@ -8,7 +8,6 @@
 #include <string>
 #include <vector>
 
-#include <nlohmann/json.hpp>
 #include <torch/torch.h>
 
 #include "cli_util.h"
@@ -82,44 +81,16 @@ void RunTrain(const TrainArgs& args) {
   }
   trainer.Run(run->resumed());
 
-  nlohmann::json j;
-  if (ranking != nullptr) {
-    const il::QualityReport report = il::MakeQualityReport(ranking->Quality(), demos, trainer.steps());
-    WriteTextAtomically(out + "/demonstrator_quality.json", il::QualityJson(report, demos));
-    std::printf("\nEstimated demonstrator quality (smaller c_k = better):\n%s",
-                il::FormatQualityTable(report, demos).c_str());
-    j["demonstrator_quality"] = nlohmann::json::parse(il::QualityJson(report, demos));
+  const il::RunOutcome o = il::FinishRun(*run);
+  if (!o.quality_table.empty()) {
+    std::printf("\nEstimated demonstrator quality (smaller c_k = better):\n%s", o.quality_table.c_str());
   }
-  if (vild != nullptr) j["discriminator_seconds"] = vild->discriminator_seconds();
-  const auto& evals = trainer.eval_history();
-  size_t n = 0;
-  const double last100 = MeanOfLast(evals, 100, &n);
-  double best_demo = -INFINITY, mean_demo = 0.0;
-  int known = 0;
-  for (const auto& d : demos.demonstrators) {
-    if (!d.true_mean_return) continue;
-    best_demo = std::max(best_demo, *d.true_mean_return);
-    mean_demo += *d.true_mean_return;
-    ++known;
-  }
-  const double final_eval = evals.empty() ? NAN : evals.back().second;
   std::printf("Learned policy: final eval return %.2f, mean of the last %zu evaluations %.2f, best %.2f\n",
-              final_eval, n, last100, trainer.best_eval_return());
-  if (known > 0) {
-    std::printf("Demonstrators: best mean return %.2f, average over demonstrators %.2f\n", best_demo,
-                mean_demo / known);
+              o.final_eval, o.last_count, o.last100, o.best_eval);
+  if (o.known_demonstrators > 0) {
+    std::printf("Demonstrators: best mean return %.2f, average over demonstrators %.2f\n", o.best_demonstrator,
+                o.mean_demonstrator);
   }
-  j["method"] = cfg.il;
-  j["env"] = cfg.env;
-  j["rl"] = method.offline ? "offline" : cfg.algo;
-  j["demos"] = cfg.demos;
-  j["seed"] = cfg.seed;
-  j["total_timesteps"] = trainer.steps();
-  j["final_eval_return"] = final_eval;
-  j["last100_eval_return"] = last100;
-  j["best_eval_return"] = trainer.best_eval_return();
-  if (known > 0) j["best_demonstrator_return"] = best_demo;
-  WriteTextAtomically(out + "/report.json", j.dump(2) + "\n");
   std::printf("wrote %s/{config.yaml, progress.csv, monitor.csv,%s report.json, checkpoint.pt, policy.pt, "
               "best_model.pt}\n",
               out.c_str(), ranking != nullptr ? " demonstrator_quality.{csv,json}," : "");

@@ -9,5 +9,6 @@ namespace vild::python {
 void BindEnvs(pybind11::module_& m);
 void BindData(pybind11::module_& m);
 void BindPolicy(pybind11::module_& m);
+void BindTrain(pybind11::module_& m);
 
 }  // namespace vild::python

@@ -8,7 +8,7 @@ import numpy as _np
 from . import _vild
 from . import data  # noqa: F401  (vild.data.load / vild.data.save)
 
-__all__ = ["Box", "Env", "VecEnv", "Policy", "make", "make_vec", "env_ids", "seed_for", "data"]
+__all__ = ["Box", "Env", "VecEnv", "Policy", "make", "make_vec", "env_ids", "seed_for", "train", "data"]
 
 
 class Box:
@@ -110,6 +110,28 @@ def make(env_id, seed=None, inertia="legacy"):
 def make_vec(env_id, num_envs, num_threads=1, seed=0, inertia="legacy"):
     """vild.make_vec("HalfCheetah-v2", 8, num_threads=2): N envs stepped together in C++."""
     return VecEnv(env_id, num_envs, num_threads=num_threads, seed=seed, inertia=inertia)
+
+
+def train(algo, env, demos=None, steps=None, seed=0, out=None, rl=None, config=None, resume=None, threads=1,
+          progress=None, **overrides):
+    """Train as `vild train` does (the same code path, the same run directory): algo is an imitation method
+    (vild, gail, airl, meirl, vail, infogail, bc, bcd, coteaching) or "rl" for plain RL on the env reward (`vild rl`,
+    rl= trpo | ppo | sac). Config keys as keyword arguments: vild.train("vild", "Pendulum-v0", demos=..., steps=5000,
+    out="runs/p", eval_every=1000) or, for dotted keys, overrides={"vild.importance_sampling": "none"}.
+    progress(info) is called after each logged row (steps, total_steps, fps, elapsed_s, last_eval_return).
+    Returns report.json's contents and the run directory."""
+    extra = overrides.pop("overrides", {}) if "overrides" in overrides else {}
+    pairs = [f"{k}={_value(v)}" for k, v in {**overrides, **extra}.items()]
+    return _vild.train(algo or "", env or "", str(demos or ""), int(steps or 0), int(seed), str(out or ""), rl or "", pairs,
+                       str(config or ""), str(resume or ""), int(threads), progress)
+
+
+def _value(v):
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, (list, tuple)):
+        return "[" + ", ".join(str(x) for x in v) + "]"
+    return str(v)
 
 
 class Policy:

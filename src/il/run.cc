@@ -1,15 +1,20 @@
 #include "vild/il/run.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
 
+#include <nlohmann/json.hpp>
+
 #include "vild/core/files.h"
 #include "vild/env/registry.h"
 #include "vild/env/wrappers.h"
 #include "vild/il/method.h"
+#include "vild/il/vild.h"
+#include "vild/il/vild_run.h"
 #include "vild/rl/agent.h"
 
 namespace vild::il {
@@ -154,5 +159,59 @@ config::RlRunConfig ReadRunConfig(const std::string& run_dir) {
 }
 
 std::unique_ptr<Run> SetUpRun(const RunRequest& request) { return std::make_unique<RunImpl>(request); }
+
+RunOutcome FinishRun(Run& run) {
+  const config::RlRunConfig& cfg = run.config();
+  rl::Trainer& trainer = run.trainer();
+  const Method& method = FindMethod(cfg.il);
+  const data::Dataset& demos = run.demos();
+  const std::string out = cfg.trainer.out_dir;
+  auto* vild = dynamic_cast<VildLearner*>(run.learner());
+  // A method that ranks the demonstrators (VILD, BC-D): its learner or, offline, its agent.
+  const DemonstratorRanking* ranking = vild != nullptr ? vild : dynamic_cast<DemonstratorRanking*>(&trainer.agent());
+  RunOutcome o;
+  nlohmann::json j;
+  if (ranking != nullptr) {
+    const QualityReport report = MakeQualityReport(ranking->Quality(), demos, trainer.steps());
+    const std::string quality = QualityJson(report, demos);
+    WriteTextAtomically(out + "/demonstrator_quality.json", quality);
+    o.quality_table = FormatQualityTable(report, demos);
+    j["demonstrator_quality"] = nlohmann::json::parse(quality);
+  }
+  if (vild != nullptr) j["discriminator_seconds"] = vild->discriminator_seconds();
+  const auto& evals = trainer.eval_history();
+  o.last_count = std::min<size_t>(100, evals.size());
+  if (o.last_count > 0) {
+    double sum = 0.0;
+    for (size_t i = evals.size() - o.last_count; i < evals.size(); ++i) sum += evals[i].second;
+    o.last100 = sum / static_cast<double>(o.last_count);
+    o.final_eval = evals.back().second;
+  }
+  o.best_eval = trainer.best_eval_return();
+  double best = -INFINITY, total = 0.0;
+  for (const auto& d : demos.demonstrators) {
+    if (!d.true_mean_return) continue;
+    best = std::max(best, *d.true_mean_return);
+    total += *d.true_mean_return;
+    ++o.known_demonstrators;
+  }
+  if (o.known_demonstrators > 0) {
+    o.best_demonstrator = best;
+    o.mean_demonstrator = total / o.known_demonstrators;
+  }
+  j["method"] = cfg.il;
+  j["env"] = cfg.env;
+  j["rl"] = method.offline ? "offline" : cfg.algo;
+  j["demos"] = cfg.demos;
+  j["seed"] = cfg.seed;
+  j["total_timesteps"] = trainer.steps();
+  j["final_eval_return"] = o.final_eval;
+  j["last100_eval_return"] = o.last100;
+  j["best_eval_return"] = o.best_eval;
+  if (o.known_demonstrators > 0) j["best_demonstrator_return"] = o.best_demonstrator;
+  o.report_json = j.dump(2) + "\n";
+  WriteTextAtomically(out + "/report.json", o.report_json);
+  return o;
+}
 
 }  // namespace vild::il

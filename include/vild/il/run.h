@@ -2,6 +2,7 @@
 // One run set-up path for `vild rl` and `vild train` (and the tests): config resolution, the demonstrations,
 // the envs and their wrappers, the agent, the reward learner and the trainer, wired together and ready to Run.
 
+#include <cmath>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -42,6 +43,20 @@ class Run {
 
 // Throws std::invalid_argument naming the flag, file, key or value that is wrong.
 std::unique_ptr<Run> SetUpRun(const RunRequest& request);
+
+// What a run leaves when it ends, beside the trainer's files: report.json (final, best and last-100 evaluation
+// returns beside the demonstrators', the method, env, seed), and for a method that ranks the demonstrators
+// (VILD, BC-D) demonstrator_quality.json. FinishRun writes both (atomically) after trainer().Run and returns what
+// it wrote, for the CLI to print and the Python module to return.
+struct RunOutcome {
+  double final_eval = NAN, last100 = NAN, best_eval = NAN;
+  size_t last_count = 0;        // evaluations in last100 (up to 100)
+  int known_demonstrators = 0;  // with a stored return
+  double best_demonstrator = NAN, mean_demonstrator = NAN;
+  std::string quality_table;    // the ranking as a text table; "" when the method ranks none
+  std::string report_json;      // report.json's text
+};
+RunOutcome FinishRun(Run& run);
 
 // The resolved configuration a run wrote into its directory (for --resume); names the file when missing.
 config::RlRunConfig ReadRunConfig(const std::string& run_dir);
