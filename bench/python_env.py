@@ -5,6 +5,7 @@ binding and the env, not NumPy's generator. Interleave with `vild bench env` and
 
 Usage: PYTHONPATH=build/python /usr/bin/python3 bench/python_env.py [--env HalfCheetah-v2] [--steps 5000]
        [--num-envs 8] [--threads 2] [--rounds 3]
+       PYTHONPATH=build/python /usr/bin/python3 bench/python_env.py --policy FILE --env ID [--batch 256]
 """
 import argparse
 import statistics
@@ -54,6 +55,19 @@ def vec(env_id, steps, n, threads, rng):
     return batches * n / (time.perf_counter() - t0)
 
 
+def policy_batch(path, env_id, batch, rounds, repeats=20):
+    """Microseconds per batch of greedy actions from vild.Policy (compare `vild bench policy`)."""
+    policy = vild.Policy.load(path, env=env_id)
+    obs = np.random.default_rng(0).normal(size=(batch, len(vild.make(env_id).spec["obs_low"])))
+    us = []
+    for _ in range(rounds):
+        t0 = time.perf_counter()
+        for _ in range(repeats):
+            policy(obs)
+        us.append((time.perf_counter() - t0) / repeats * 1e6)
+    return statistics.median(us)
+
+
 def main():
     p = argparse.ArgumentParser()
     p.add_argument("--env", default="HalfCheetah-v2")
@@ -61,7 +75,14 @@ def main():
     p.add_argument("--num-envs", type=int, default=8)
     p.add_argument("--threads", type=int, default=2)
     p.add_argument("--rounds", type=int, default=3)
+    p.add_argument("--policy", help="also time greedy actions of this policy file for --batch observations")
+    p.add_argument("--batch", type=int, default=256)
     a = p.parse_args()
+    if a.policy:
+        us = policy_batch(a.policy, a.env, a.batch, 5)
+        print(f"python_env.py: {a.policy} on {a.env}, batch {a.batch}: {us:.1f} us per batch ({us / a.batch:.2f} us "
+              f"per row), median of 5 rounds")
+        return
     rng = np.random.default_rng(0)
     rows = {"1-env (vild.make)": [], "1-env (_vild.Env, no wrapper)": [], f"make_vec {a.num_envs}, 1 thread": [],
             f"make_vec {a.num_envs}, {a.threads} threads": []}

@@ -10,6 +10,7 @@ void AddDemoCommand(CLI::App& app);
 void AddBenchCommand(CLI::App& app);
 void AddBenchVildCommand(CLI::App& bench);  // `vild bench vild`, under `bench`
 void AddBenchMethodsCommand(CLI::App& bench);  // `vild bench methods`, under `bench`
+void AddBenchPolicyCommand(CLI::App& bench);  // `vild bench policy`, under `bench`
 void AddBenchMpiCommand(CLI::App& bench);  // `vild bench mpi`, under `bench` (builds with VILD_MPI)
 void AddRlCommands(CLI::App& app);
 // `vild data info` and `vild data import`, in the `data` group.

@@ -305,6 +305,7 @@ void AddBenchCommand(CLI::App& app) {
   rl->callback([rargs] { RunBenchRl(*rargs); });
   AddBenchVildCommand(*bench);
   AddBenchMethodsCommand(*bench);
+  AddBenchPolicyCommand(*bench);
 #ifdef VILD_WITH_MPI
   AddBenchMpiCommand(*bench);
 #endif

@@ -7,9 +7,11 @@
 
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "bindings.h"
 #include "vild/data/dataset.h"
+#include "vild/data/importers.h"
 
 namespace py = pybind11;
 
@@ -26,16 +28,26 @@ py::array_t<T> ToArray(const std::vector<T>& v, py::ssize_t rows, py::ssize_t co
 
 py::object Optional(const std::optional<double>& v) { return v ? py::cast(*v) : py::none(); }
 
-py::dict Load(const std::string& path) {
+void RequireFile(const std::string& path) {
   if (!std::filesystem::exists(path)) {
     PyErr_SetString(PyExc_FileNotFoundError, (path + ": no such file").c_str());
     throw py::error_already_set();
   }
+}
+
+py::dict DatasetDict(const data::Dataset& d);
+
+py::dict Load(const std::string& path) {
+  RequireFile(path);
   data::Dataset d;
   {
     py::gil_scoped_release release;
     d = data::LoadDataset(path);
   }
+  return DatasetDict(d);
+}
+
+py::dict DatasetDict(const data::Dataset& d) {
   const py::ssize_t n = d.size(), o = d.meta.obs_dim, a = d.meta.act_dim;
   py::dict out;
   out["env_id"] = d.meta.env_id;
@@ -142,9 +154,48 @@ void Save(const std::string& path, const std::string& env_id, const py::handle& 
   data::SaveDataset(d, path);
 }
 
+// `vild data import` from Python: the importer's dataset as load() gives it, with its warnings and drop counts;
+// written to `out` (atomically) when given.
+py::dict Import(const std::string& format, const std::string& env, const std::vector<std::string>& inputs,
+                const std::string& out, const std::string& id_key, bool strict, const std::vector<std::string>& obs_keys,
+                const std::vector<std::string>& group_by, bool single_demonstrator, bool realign,
+                const std::string& delimiter) {
+  for (const std::string& p : inputs) RequireFile(p);
+  if (inputs.empty()) throw py::value_error("import: no input files");
+  const data::EnvTarget target = data::EnvTargetFor(env);
+  data::ImportResult r;
+  {
+    py::gil_scoped_release release;
+    if (format == "vild-h5") {
+      r = data::ImportVildH5(data::SortVildFiles(inputs), target, data::VildH5Options{realign});
+    } else if (format == "d4rl") {
+      r = data::ImportD4rl(inputs.at(0), target, data::D4rlOptions{id_key, strict});
+    } else if (format == "robomimic") {
+      r = data::ImportRobomimic(inputs.at(0), target, data::RobomimicOptions{obs_keys, group_by});
+    } else if (format == "minari") {
+      r = data::ImportMinari(inputs.at(0), target, data::MinariOptions{single_demonstrator});
+    } else if (format == "csv") {
+      if (delimiter.size() != 1) throw std::invalid_argument("import: delimiter must be one character, got '" + delimiter + "'");
+      r = data::ImportCsv(inputs.at(0), target, data::CsvOptions{delimiter[0]});
+    } else {
+      throw std::invalid_argument("import: unknown format '" + format + "' (vild-h5, d4rl, robomimic, minari, csv)");
+    }
+    if (!out.empty()) data::SaveDataset(r.dataset, out);
+  }
+  py::dict d = DatasetDict(r.dataset);
+  d["warnings"] = r.warnings;
+  d["dropped_rows"] = r.dropped_rows;
+  d["dropped_episodes"] = r.dropped_episodes;
+  return d;
+}
+
 }  // namespace
 
 void BindData(py::module_& m) {
+  m.def("import_dataset", &Import, py::arg("format"), py::arg("env"), py::arg("inputs"), py::arg("out") = "",
+        py::arg("id_key") = "", py::arg("strict") = false, py::arg("obs_keys") = std::vector<std::string>{},
+        py::arg("group_by") = std::vector<std::string>{}, py::arg("single_demonstrator") = false,
+        py::arg("realign") = false, py::arg("delimiter") = ",", "Import other tools' layouts (`vild data import`)");
   m.def("load_dataset", &Load, py::arg("path"), "Load and validate a native dataset file");
   m.def("save_dataset", &Save, py::arg("path"), py::arg("env_id"), py::arg("observations"), py::arg("actions"),
         py::arg("demonstrator"), py::arg("episode"), py::arg("terminated"), py::arg("truncated"),

@@ -79,3 +79,28 @@ def test_damaged_file_raises_value_error(tmp_path):
     p.write_bytes(b"not an hdf5 file at all" * 10)
     with pytest.raises(ValueError, match="junk.h5"):
         vild.data.load(p)
+
+
+def test_csv_import_from_python_keeps_every_row_and_names_demonstrators(tmp_path):
+    lines = ["demonstrator,episode,obs_0,obs_1,obs_2,act_0,reward,truncated"]
+    for k, ep, n in [(5, 0, 3), (7, 1, 2)]:
+        for t in range(n):
+            lines.append(f"{k},{ep},{t},{t + 0.5},{-t},{0.1 * t},{-1.0},{1 if t == n - 1 else 0}")
+    src = tmp_path / "demos.csv"
+    src.write_text("\n".join(lines) + "\n")
+    d = vild.data.import_file("csv", "Pendulum-v0", src, out=tmp_path / "demos.h5")
+    assert d["observations"].shape == (5, 3) and d["demonstrator"].tolist() == [0, 0, 0, 1, 1]
+    assert [k["name"] for k in d["demonstrators"]] == ["demonstrator_5", "demonstrator_7"]
+    assert d["truncated"].tolist() == [False, False, True, False, True]
+    assert np.array_equal(vild.data.load(tmp_path / "demos.h5")["actions"], d["actions"])
+
+
+def test_import_errors_name_the_file_line_and_column(tmp_path):
+    src = tmp_path / "bad.csv"
+    src.write_text("demonstrator,episode,obs_0,obs_1,obs_2,act_0\n0,0,1,nan,2,0\n")
+    with pytest.raises(ValueError, match=r"bad.csv: line 2.*obs_1"):
+        vild.data.import_file("csv", "Pendulum-v0", src)
+    with pytest.raises(FileNotFoundError):
+        vild.data.import_file("d4rl", "Pendulum-v0", tmp_path / "none.hdf5")
+    with pytest.raises(ValueError, match="unknown format"):
+        vild.data.import_file("parquet", "Pendulum-v0", src)

@@ -10,7 +10,9 @@
 #include <cstring>
 #include <deque>
 #include <filesystem>
+#include <fstream>
 #include <map>
+#include <set>
 #include <stdexcept>
 #include <thread>
 
@@ -40,11 +42,26 @@ void WriteSweepJson(const SweepGrid& grid, const std::vector<SweepJob>& jobs) {
   for (const SweepMethod& m : grid.methods) j["methods"].push_back({{"name", m.name}, {"algo", m.algo}, {"set", m.overrides}});
   for (const SweepTask& t : grid.tasks) j["tasks"].push_back({{"env", t.env}, {"noise", t.noise}});
   j["seeds"] = grid.seeds;
+  std::set<std::string> ids;
   for (const SweepJob& job : jobs) {
     j["jobs"].push_back({{"id", job.id}, {"env", job.env}, {"noise", job.noise}, {"method", job.method},
                          {"seed", job.seed}, {"demos", job.demos}});
+    ids.insert(job.id);
   }
-  WriteTextAtomically((fs::path(grid.out_dir) / "sweep.json").string(), j.dump(1) + "\n");
+  // Jobs of earlier calls on other slices of the grid (--env, --method, --seeds ...) stay listed, so that
+  // `vild table` and `vild report` of the directory see every run in it.
+  const fs::path path = fs::path(grid.out_dir) / "sweep.json";
+  if (fs::exists(path)) {
+    try {
+      std::ifstream in(path);
+      const nlohmann::json old = nlohmann::json::parse(in);
+      for (const auto& job : old.value("jobs", nlohmann::json::array())) {
+        if (job.is_object() && !ids.count(job.value("id", std::string()))) j["jobs"].push_back(job);
+      }
+    } catch (const std::exception&) {  // an unreadable old list is replaced by this call's
+    }
+  }
+  WriteTextAtomically(path.string(), j.dump(1) + "\n");
 }
 
 }  // namespace

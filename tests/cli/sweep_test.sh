@@ -34,6 +34,17 @@ sleep 1
 again=$("$vild" sweep "$tmp/grid.yaml" --jobs 2)
 grep -q "4 of 4 jobs done, 0 failed (0 run by this call)" <<<"$again" || fail "a finished sweep should run nothing: $again"
 [ "$(stat -c %Y "$tmp/out/Pendulum-v0/gaussian/gail/s1/progress.csv")" = "$before" ] || fail "a finished run was rewritten"
+# A slice of the grid run later (one more seed) adds its job to sweep.json and keeps the others listed.
+"$vild" sweep "$tmp/grid.yaml" --method gail --seeds 3 > /dev/null
+[ "$(grep -c '"id"' "$tmp/out/sweep.json")" = 5 ] || fail "sweep.json should list the earlier jobs and the slice's"
+"$vild" table "$tmp/out" --no-paper | grep -q "GAIL | .*\[3\]" || fail "vild table should see all three GAIL seeds"
+rm -rf "$tmp/out/Pendulum-v0/gaussian/gail/s3" "$tmp/out/Pendulum-v0/gaussian/gail/s3.log"
+python3 - "$tmp/out/sweep.json" <<'PY'
+import json, sys
+j = json.load(open(sys.argv[1]))
+j["jobs"] = [x for x in j["jobs"] if not x["id"].endswith("gail/s3")]
+json.dump(j, open(sys.argv[1], "w"))
+PY
 status=$("$vild" sweep "$tmp/grid.yaml" --status)
 grep -q "4 jobs: 4 done, 0 running, 0 interrupted, 0 pending, 0 failed" <<<"$status" || fail "--status: $status"
 # 3. kill -9 during a job: the job dies with the sweep; the restarted sweep resumes it and finishes the rest.
