@@ -135,7 +135,10 @@ std::string RenderSvg(const PlotSpec& spec) {
 
   // Layout: title on top, plot, x label, then the legend in rows below.
   const int left = 66, right = 14, top = spec.title.empty() ? 12 : 30;
-  const int legend_per_row = std::max(1, (spec.width - left) / 130);
+  size_t longest = 0;  // legend columns as wide as the longest label (about 6.5 px per character at 11 px)
+  for (const PlotSeries& s : spec.series) longest = std::max(longest, s.label.size());
+  const int legend_col = std::max(110, 24 + static_cast<int>(6.5 * static_cast<double>(longest)));
+  const int legend_per_row = std::max(1, (spec.width - left) / legend_col);
   const int legend_rows = spec.series.empty() ? 0 : (static_cast<int>(spec.series.size()) + legend_per_row - 1) / legend_per_row;
   const int bottom = 46 + 18 * legend_rows;
   const int height = spec.height + 18 * legend_rows;
@@ -239,7 +242,7 @@ std::string RenderSvg(const PlotSpec& spec) {
   o << "<g class=\"legend\">\n";
   for (size_t si = 0; si < spec.series.size(); ++si) {
     const int row = static_cast<int>(si) / legend_per_row, col = static_cast<int>(si) % legend_per_row;
-    const double lx = left + col * 130.0, ly = top + ph + 48 + row * 18.0;
+    const double lx = left + col * static_cast<double>(legend_col), ly = top + ph + 48 + row * 18.0;
     o << "<rect x=\"" << Num(lx) << "\" y=\"" << Num(ly - 8) << "\" width=\"14\" height=\"8\" fill=\""
       << kPalette[si % kPaletteSize] << "\"/><text x=\"" << Num(lx + 18) << "\" y=\"" << Num(ly) << "\">"
       << EscapeXml(spec.series[si].label) << "</text>\n";
