@@ -410,9 +410,7 @@ std::string ReportHtml(const std::vector<RunRecord>& runs, const std::vector<std
        "<th>state</th><th>steps</th><th>planned</th><th>wall time</th><th>steps/s</th><th>score</th></tr>\n";
   double total = 0.0, longest = 0.0;
   for (const RunRecord& r : runs) {
-    double seconds = NAN;
-    const fs::path progress = fs::path(r.dir) / "progress.csv";
-    if (fs::exists(progress)) seconds = ReadProgressLog(progress.string()).seconds;
+    const double seconds = r.seconds;  // read once, by CollectRuns
     if (std::isfinite(seconds)) {
       total += seconds;
       longest = std::max(longest, seconds);

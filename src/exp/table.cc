@@ -32,6 +32,7 @@ void ReadScores(const std::string& progress, int last, RunRecord* r) {
   if (!fs::exists(progress)) return;
   const ProgressLog log = ReadProgressLog(progress);
   r->steps = log.steps;
+  r->seconds = log.seconds;
   r->evals = log.evals.size();
   r->score = MeanOfLast(log.evals, static_cast<size_t>(std::max(last, 1)));
   for (const Evaluations& c : log.contexts) {

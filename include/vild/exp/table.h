@@ -4,6 +4,7 @@
 // t-test at 1 % cannot tell from it (the paper's rule, vild_method.md §1.11), the paper's numbers beside ours,
 // and each cell's count of runs finished, running, failed and missing. Markdown and CSV.
 
+#include <cmath>
 #include <cstdint>
 #include <map>
 #include <optional>
@@ -23,6 +24,7 @@ struct RunRecord {
   uint64_t seed = 0;
   JobState state = JobState::kPending;  // kDone: report.json written
   int64_t steps = 0;                    // logged so far
+  double seconds = NAN;                 // time/time_elapsed of the last logged row (NaN: none)
   int64_t planned_steps = 0;            // config.yaml's
   size_t evals = 0;
   double score = 0.0;                      // mean of the last `last` evaluations (NaN: none)
