@@ -21,6 +21,7 @@ add_library(vild_env
   envs/mujoco/assets.cc
   envs/mujoco/legacy_inertia.cc
   envs/mujoco/mujoco_env.cc
+  envs/mujoco/physics_options.cc
   envs/mujoco/tasks.cc
   ${VILD_EMBEDDED_CC})
 target_include_directories(vild_env PUBLIC ${PROJECT_SOURCE_DIR}/include)

@@ -57,6 +57,7 @@ struct EvalArgs {
   int episodes = 10;
   uint64_t seed = 0;
   std::string inertia = "legacy";
+  std::string physics;
 };
 
 void RunEval(const EvalArgs& args) {
@@ -64,6 +65,7 @@ void RunEval(const EvalArgs& args) {
   torch::set_num_threads(1);
   EnvOptions options;
   options.inertia = ParseInertiaMode(args.inertia);
+  options.physics = ParsePhysicsOptions(args.physics);
   auto env = MakeEnv(args.env, options);
   auto runner = rl::LoadPolicyFile(args.policy, env->spec());
   env->Seed(args.seed);
@@ -98,6 +100,8 @@ void AddRlCommands(CLI::App& app) {
   ev->add_option("--episodes", e->episodes, "Episodes")->capture_default_str();
   ev->add_option("--seed", e->seed, "Seed of the evaluation env")->capture_default_str()->check(SeedCheck());
   ev->add_option("--inertia", e->inertia, "legacy or modern")->capture_default_str();
+  ev->add_option("--physics", e->physics,
+                 "MuJoCo variants as the run's physics key, e.g. solver=pgs,iterations=20 (default: the model's)");
   ev->callback([e] { RunEval(*e); });
 }
 

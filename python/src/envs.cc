@@ -33,7 +33,9 @@ Array Matrix(const double* data, py::ssize_t rows, py::ssize_t cols) {
   return a;
 }
 
-EnvOptions Options(const std::string& inertia) { return EnvOptions{ParseInertiaMode(inertia)}; }
+EnvOptions Options(const std::string& inertia, const std::string& physics) {
+  return EnvOptions{ParseInertiaMode(inertia), ParsePhysicsOptions(physics)};
+}
 
 py::dict SpecDict(const EnvSpec& s) {
   py::dict d;
@@ -51,7 +53,8 @@ py::dict SpecDict(const EnvSpec& s) {
 
 class PyEnv {
  public:
-  PyEnv(const std::string& id, const std::string& inertia) : env_(MakeEnv(id, Options(inertia))) {}
+  PyEnv(const std::string& id, const std::string& inertia, const std::string& physics)
+      : env_(MakeEnv(id, Options(inertia, physics))) {}
   py::dict spec() const { return SpecDict(env_->spec()); }
   Array Reset(std::optional<uint64_t> seed) {
     Array obs(env_->obs_dim());
@@ -91,8 +94,9 @@ class PyEnv {
 
 class PyVecEnv {
  public:
-  PyVecEnv(const std::string& id, int num_envs, int num_threads, uint64_t seed, const std::string& inertia)
-      : vec_(MakeVecEnv(id, num_envs, seed, num_threads, Options(inertia))) {}
+  PyVecEnv(const std::string& id, int num_envs, int num_threads, uint64_t seed, const std::string& inertia,
+           const std::string& physics)
+      : vec_(MakeVecEnv(id, num_envs, seed, num_threads, Options(inertia, physics))) {}
   py::dict spec() const { return SpecDict(vec_->spec()); }
   int num_envs() const { return vec_->num_envs(); }
   Array Reset() {
@@ -141,9 +145,13 @@ void BindEnvs(py::module_& m) {
   m.def("seed_for", [](uint64_t seed, uint64_t index) { return SeedFor(seed, index); }, py::arg("seed"),
         py::arg("index"), "The seed of env `index` of a VecEnv seeded with `seed`");
   py::class_<EnvState>(m, "EnvState", "An env's full state (physics, RNG, step count), from get_state()")
-      .def_readonly("elapsed_steps", &EnvState::elapsed_steps);
+      .def_readonly("elapsed_steps", &EnvState::elapsed_steps)
+      .def_readwrite("physics", &EnvState::physics, "The env's physics state (MuJoCo: time, qpos, qvel, act, "
+                     "qacc_warmstart, ctrl, x_lagged), settable to step from a given state")
+      .def_readwrite("needs_reset", &EnvState::needs_reset);
   py::class_<PyEnv>(m, "Env")
-      .def(py::init<const std::string&, const std::string&>(), py::arg("id"), py::arg("inertia") = "legacy")
+      .def(py::init<const std::string&, const std::string&, const std::string&>(), py::arg("id"),
+           py::arg("inertia") = "legacy", py::arg("physics") = "")
       .def_property_readonly("spec", &PyEnv::spec)
       .def("reset", &PyEnv::Reset, py::arg("seed") = py::none())
       .def("step", &PyEnv::Step, py::arg("action"))
@@ -151,8 +159,9 @@ void BindEnvs(py::module_& m) {
       .def("set_state", &PyEnv::SetState, py::arg("state"))
       .def_property_readonly("elapsed_steps", &PyEnv::elapsed_steps);
   py::class_<PyVecEnv>(m, "VecEnv")
-      .def(py::init<const std::string&, int, int, uint64_t, const std::string&>(), py::arg("id"), py::arg("num_envs"),
-           py::arg("num_threads") = 1, py::arg("seed") = 0, py::arg("inertia") = "legacy")
+      .def(py::init<const std::string&, int, int, uint64_t, const std::string&, const std::string&>(), py::arg("id"),
+           py::arg("num_envs"), py::arg("num_threads") = 1, py::arg("seed") = 0, py::arg("inertia") = "legacy",
+           py::arg("physics") = "")
       .def_property_readonly("spec", &PyVecEnv::spec)
       .def_property_readonly("num_envs", &PyVecEnv::num_envs)
       .def("reset", &PyVecEnv::Reset)

@@ -106,3 +106,32 @@ def test_bad_actions_raise_value_error_naming_the_env():
 def test_unknown_env_id_raises_value_error():
     with pytest.raises(ValueError, match="NoSuchEnv"):
         vild.make("NoSuchEnv-v0")
+
+
+def test_physics_variant_reaches_the_engine_and_a_bad_one_names_the_key():
+    default, pgs = vild.make("HalfCheetah-v2", seed=4), vild.make("HalfCheetah-v2", seed=4, physics="solver=pgs,iterations=1")
+    assert "physics" not in default.spec["physics"] and "solver=pgs,iterations=1" in pgs.spec["physics"]
+    default.reset(), pgs.reset()
+    for t in range(100):
+        a = actions_at(t, default.action_space.high)
+        o1, o2 = default.step(a)[0], pgs.step(a)[0]
+    assert np.max(np.abs(o1 - o2)) > 1e-3
+    with pytest.raises(ValueError, match="solver='lcp'"):
+        vild.make("HalfCheetah-v2", physics="solver=lcp")
+
+
+def test_physics_state_can_be_written_to_step_from_a_given_state():
+    env = vild.make("HalfCheetah-v2", seed=1)
+    env.reset()
+    for t in range(20):
+        env.step(actions_at(t, env.action_space.high))
+    state = env.get_state()
+    physics = list(state.physics)  # time, qpos (9), qvel (9), qacc_warmstart (9), ctrl (6), x_lagged
+    assert len(physics) == 35
+    expected = env.step(actions_at(20, env.action_space.high))[0]
+    fresh = vild.make("HalfCheetah-v2", seed=99)
+    fresh.reset()
+    s = fresh.get_state()
+    s.physics = physics
+    fresh.set_state(s)
+    assert np.array_equal(fresh.step(actions_at(20, env.action_space.high))[0], expected)

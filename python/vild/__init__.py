@@ -47,8 +47,8 @@ def env_ids():
 class Env:
     """One environment: reset(seed=None) -> (obs, info); step(action) -> (obs, reward, terminated, truncated, info)."""
 
-    def __init__(self, env_id, seed=None, inertia="legacy"):
-        self._env = _vild.Env(env_id, inertia)
+    def __init__(self, env_id, seed=None, inertia="legacy", physics=""):
+        self._env = _vild.Env(env_id, inertia, physics)
         spec = self._env.spec
         self.spec = spec
         self.observation_space = Box(spec["obs_low"], spec["obs_high"])
@@ -82,8 +82,8 @@ class VecEnv:
     "episode_length" where an episode ended.
     """
 
-    def __init__(self, env_id, num_envs, num_threads=1, seed=0, inertia="legacy"):
-        self._vec = _vild.VecEnv(env_id, num_envs, num_threads, seed, inertia)
+    def __init__(self, env_id, num_envs, num_threads=1, seed=0, inertia="legacy", physics=""):
+        self._vec = _vild.VecEnv(env_id, num_envs, num_threads, seed, inertia, physics)
         spec = self._vec.spec
         self.spec = spec
         self.num_envs = num_envs
@@ -102,14 +102,15 @@ class VecEnv:
         pass
 
 
-def make(env_id, seed=None, inertia="legacy"):
-    """vild.make("HalfCheetah-v2", seed=0): one env (the gym v2 tasks as MuJoCo 1.50 ran them)."""
-    return Env(env_id, seed=seed, inertia=inertia)
+def make(env_id, seed=None, inertia="legacy", physics=""):
+    """vild.make("HalfCheetah-v2", seed=0): one env (the gym v2 tasks as MuJoCo 1.50 ran them). physics selects
+    MuJoCo variants ("solver=pgs,iterations=20"; keys integrator, solver, iterations, tolerance, warmstart)."""
+    return Env(env_id, seed=seed, inertia=inertia, physics=physics)
 
 
-def make_vec(env_id, num_envs, num_threads=1, seed=0, inertia="legacy"):
+def make_vec(env_id, num_envs, num_threads=1, seed=0, inertia="legacy", physics=""):
     """vild.make_vec("HalfCheetah-v2", 8, num_threads=2): N envs stepped together in C++."""
-    return VecEnv(env_id, num_envs, num_threads=num_threads, seed=seed, inertia=inertia)
+    return VecEnv(env_id, num_envs, num_threads=num_threads, seed=seed, inertia=inertia, physics=physics)
 
 
 def train(algo, env, demos=None, steps=None, seed=0, out=None, rl=None, config=None, resume=None, threads=1,

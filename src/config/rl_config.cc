@@ -2,6 +2,7 @@
 #include "vild/core/yaml_file.h"
 
 #include "vild/config/fields.h"
+#include "vild/envs/mujoco/physics_options.h"
 #include "vild/il/method.h"
 
 #include <cerrno>
@@ -217,7 +218,7 @@ std::vector<Field> AllFields(RlRunConfig& c) {
                           BindInt("eval_episodes", c.trainer.eval_episodes),
                           BindInt("checkpoint_every", c.trainer.checkpoint_every),
                           Bind("eval_async", c.trainer.eval_async), Bind("tensorboard", c.trainer.tensorboard),
-                          Bind("inertia", c.inertia)};
+                          Bind("inertia", c.inertia), Bind("physics", c.physics)};
   for (Field& a : AlgoFields(c)) f.push_back(std::move(a));
   if (!c.il.empty()) {
     f.push_back(Bind("demos", c.demos));
@@ -254,6 +255,7 @@ void Set(RlRunConfig& c, const std::string& key, const std::string& value, const
 }
 
 std::string ScalarText(const YAML::Node& node) {
+  if (node.IsNull()) return "";  // `physics:` with no value, as ToYaml writes an empty string
   if (node.IsSequence()) {
     std::string s = "[";
     for (size_t i = 0; i < node.size(); ++i) s += (i ? "," : "") + node[i].as<std::string>();
@@ -309,6 +311,7 @@ void ValidateAll(const RlRunConfig& c) {
   if (c.inertia != "legacy" && c.inertia != "modern") {
     throw std::invalid_argument("inertia: '" + c.inertia + "' is unknown; expected legacy or modern");
   }
+  ParsePhysicsOptions(c.physics);  // throws naming the physics key and value
 }
 
 }  // namespace

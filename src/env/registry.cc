@@ -14,7 +14,7 @@ namespace {
 
 using Factory = std::function<std::unique_ptr<Env>(const EnvOptions&)>;
 
-MujocoOptions ToMujoco(const EnvOptions& o) { return MujocoOptions{o.inertia}; }
+MujocoOptions ToMujoco(const EnvOptions& o) { return MujocoOptions{o.inertia, o.physics}; }
 
 const std::vector<std::pair<std::string, Factory>>& Registry() {
   static const std::vector<std::pair<std::string, Factory>> registry = {

@@ -83,6 +83,7 @@ class RunImpl final : public Run {
     const Method* method = cfg_.il.empty() ? nullptr : &FindMethod(cfg_.il);
     EnvOptions options;
     options.inertia = ParseInertiaMode(cfg_.inertia);
+    options.physics = ParsePhysicsOptions(cfg_.physics);
     std::unique_ptr<Env> env = MakeEnv(cfg_.env, options);
     if (method != nullptr) {  // the demonstrations must belong to this env (dims checked against its spec)
       demos_ = data::LoadDataset(cfg_.demos);

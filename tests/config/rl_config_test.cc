@@ -115,5 +115,16 @@ TEST(RlConfigTest, InitPolicyPathWithQuoteAndBackslashRoundTrips) {
   EXPECT_EQ(ToYaml(c).find("init_policy"), std::string::npos);  // a fresh-init run's dump has no such key
 }
 
+// Issue 36: the MuJoCo physics variant is one key, checked when set, kept in the dump (and empty by default).
+TEST(RlConfigTest, PhysicsKeyRoundTripsAndABadVariantIsNamed) {
+  RlRunConfig c = LoadRlConfig(WriteFile("vild_cfg7.yaml", "default: {}\n"), "trpo", "HalfCheetah-v2");
+  EXPECT_EQ(FromYaml(ToYaml(c), "dump").physics, "");
+  ApplyOverride(c, "physics=solver=pgs,iterations=20");
+  EXPECT_EQ(c.physics, "solver=pgs,iterations=20");
+  EXPECT_EQ(FromYaml(ToYaml(c), "dump").physics, "solver=pgs,iterations=20");
+  const std::string msg = ErrorOf([&] { ApplyOverride(c, "physics=solver=lcp"); });
+  EXPECT_NE(msg.find("physics: solver='lcp' is unknown"), std::string::npos) << msg;
+}
+
 }  // namespace
 }  // namespace vild::config

@@ -19,6 +19,7 @@ struct RlRunConfig {
   std::string env;   // registry id
   uint64_t seed = 0;
   std::string inertia = "legacy";  // MuJoCo inertia mode
+  std::string physics;             // MuJoCo mjOption variants, "key=value,..." (ParsePhysicsOptions); "" = the model's
   std::string init_policy;         // policy file to warm-start from (`vild rl --init-policy`); "" = fresh init
   rl::TrainerConfig trainer;
   rl::AgentConfigs agent;

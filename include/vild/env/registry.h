@@ -13,6 +13,7 @@ namespace vild {
 // Construction options shared by all ids; each env uses the ones that apply to it.
 struct EnvOptions {
   InertiaMode inertia = InertiaMode::kLegacy;  // MuJoCo tasks: legacy 1.50 inertia (v2 default) or 2.2.2
+  PhysicsOptions physics;                       // MuJoCo tasks: mjOption variants; ignored by the others
 };
 
 // Parses "legacy" / "modern"; throws std::invalid_argument naming the value.

@@ -6,6 +6,7 @@
 #include <mutex>
 #include <sstream>
 #include <stdexcept>
+#include <tuple>
 
 #include "vild/envs/mujoco/assets.h"
 #include "vild/envs/mujoco/legacy_inertia.h"
@@ -18,6 +19,7 @@ std::string PhysicsDescription(const MujocoOptions& options) {
   std::ostringstream s;
   s << "mujoco " << mj_versionString() << ", "
     << (options.inertia == InertiaMode::kLegacy ? "legacy (1.50) capsule inertia" : "2.2.2 inertia");
+  if (!options.physics.IsModelDefault()) s << ", physics " << options.physics.ToString();
   return s.str();
 }
 
@@ -56,14 +58,15 @@ std::shared_ptr<const MujocoModel> MujocoModel::FromXml(const std::string& name,
   if (m == nullptr) throw std::runtime_error("MuJoCo could not load " + name + ": " + error);
   auto model = std::make_shared<MujocoModel>(m);
   if (options.inertia == InertiaMode::kLegacy) ApplyLegacyInertia(m, total_mass);
+  options.physics.ApplyTo(m);
   return model;
 }
 
 std::shared_ptr<const MujocoModel> MujocoModel::Get(const MujocoTask& task, const MujocoOptions& options) {
   static std::mutex mutex;
-  static std::map<std::pair<std::string, int>, std::shared_ptr<const MujocoModel>> cache;
+  static std::map<std::tuple<std::string, int, std::string>, std::shared_ptr<const MujocoModel>> cache;
   const std::lock_guard<std::mutex> lock(mutex);
-  auto key = std::make_pair(task.asset, static_cast<int>(options.inertia));
+  auto key = std::make_tuple(task.asset, static_cast<int>(options.inertia), options.physics.ToString());
   auto it = cache.find(key);
   if (it != cache.end()) return it->second;
   const EmbeddedFile& file = FindEmbeddedAsset(task.asset);

@@ -10,6 +10,7 @@
 #include <mujoco/mujoco.h>
 
 #include "vild/env/env.h"
+#include "vild/envs/mujoco/physics_options.h"
 
 namespace vild {
 
@@ -19,7 +20,10 @@ enum class InertiaMode {
 };
 
 struct MujocoOptions {
+  MujocoOptions() = default;
+  explicit MujocoOptions(InertiaMode i, PhysicsOptions p = {}) : inertia(i), physics(p) {}
   InertiaMode inertia = InertiaMode::kLegacy;
+  PhysicsOptions physics;  // mjOption variants (issue 36); the default keeps the model's own settings
 };
 
 // Constant description of one gym v2 MuJoCo task.
