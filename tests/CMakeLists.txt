@@ -85,6 +85,18 @@ if(VILD_MPI)
            COMMAND mpirun -np 2 --allow-run-as-root --oversubscribe --bind-to none $<TARGET_FILE:vild_mpi_tests>)
   set_tests_properties(mpi.DataParallelTrpoOnTwoRanksEqualsOneProcess PROPERTIES LABELS mpi TIMEOUT 300
                        ENVIRONMENT "OMPI_MCA_btl_vader_single_copy_mechanism=none;OMPI_MCA_rmaps_base_oversubscribe=1")
+  add_executable(vild_mpi_trainer_tests mpi/vild_data_parallel_test.cc)
+  target_link_libraries(vild_mpi_trainer_tests PRIVATE vild_learn_mpi vild_methods GTest::gtest)
+  target_precompile_headers(vild_mpi_trainer_tests REUSE_FROM vild_learn)
+  vild_set_warnings(vild_mpi_trainer_tests)
+  add_test(NAME mpi.DataParallelVildTrpoOnTwoRanksLearnsAndRanks
+           COMMAND mpirun -np 2 --allow-run-as-root --oversubscribe --bind-to none $<TARGET_FILE:vild_mpi_trainer_tests>)
+  set_tests_properties(mpi.DataParallelVildTrpoOnTwoRanksLearnsAndRanks PROPERTIES LABELS mpi TIMEOUT 300
+                       ENVIRONMENT "OMPI_MCA_btl_vader_single_copy_mechanism=none;OMPI_MCA_rmaps_base_oversubscribe=1")
+  add_test(NAME cli.MpiTrainResumesBitIdenticallyOnTwoRanksAndRefusesOtherRankCounts
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/train_mpi_test.sh $<TARGET_FILE:vild> ${PROJECT_SOURCE_DIR}/datasets)
+  set_tests_properties(cli.MpiTrainResumesBitIdenticallyOnTwoRanksAndRefusesOtherRankCounts PROPERTIES LABELS cli
+                       TIMEOUT 600)
   add_test(NAME cli.MpiSweepRunsEachJobOnceOnTwoRanksAndResumesAfterAKill
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/sweep_mpi_test.sh $<TARGET_FILE:vild>)
   set_tests_properties(cli.MpiSweepRunsEachJobOnceOnTwoRanksAndResumesAfterAKill PROPERTIES LABELS cli TIMEOUT 600)

@@ -14,6 +14,10 @@
 #include <stdexcept>
 
 #include "vild/core/runtime.h"
+#ifdef VILD_WITH_MPI
+#include "vild/exp/sweep_mpi.h"
+#include "vild/rl/collective_mpi.h"
+#endif
 
 namespace vild::cli {
 
@@ -102,7 +106,38 @@ il::RunRequest ToRunRequest(const RunArgs& args) {
   if (!args.steps.empty()) req.overrides.push_back("steps=" + std::to_string(CountOf(args.steps)));
   req.resume = args.resume;
   req.init_policy = InitPolicyArg(args.init_policy, args.resume);
+  req.comm = DataParallelWorkers();
   return req;
+}
+
+std::string DataParallelLabel(const rl::Collective* comm) {
+  if (comm == nullptr) return "";
+  return ", data-parallel on " + std::to_string(comm->size()) + " ranks (each collects 1/" +
+         std::to_string(comm->size()) + " of every batch)";
+}
+
+void EndDataParallel(rl::Collective* comm) {
+#ifdef VILD_WITH_MPI
+  if (comm != nullptr) exp::FinalizeMpi();
+#else
+  (void)comm;
+#endif
+}
+
+rl::Collective* DataParallelWorkers() {
+#ifdef VILD_WITH_MPI
+  if (!exp::InitMpiIfLaunched()) return nullptr;
+  static rl::MpiCollective comm;
+  if (comm.size() <= 1) return nullptr;
+  static const bool quiet = [] {  // one console: rank 0's (the others' errors still reach stderr)
+    if (comm.rank() != 0 && std::freopen("/dev/null", "w", stdout) == nullptr) std::perror("/dev/null");
+    return true;
+  }();
+  (void)quiet;
+  return &comm;
+#else
+  return nullptr;
+#endif
 }
 
 std::string RuntimeLabel() {
@@ -125,7 +160,8 @@ std::function<void(const rl::ProgressInfo&)> MakeReporter() {
     char eval[48] = "";
     if (p.has_eval) std::snprintf(eval, sizeof(eval), "  eval %.1f", p.last_eval_return);
     if (tty) {
-      const int width = 30, filled = static_cast<int>(frac * width);
+      // A run's last batch can end past total_steps (whole episodes, data-parallel shares): the bar stays full.
+      const int width = 30, filled = static_cast<int>(std::clamp(frac, 0.0, 1.0) * width);
       std::printf("\r[%s%s] %lld/%lld  %.0f sps  ETA %s%s   ", std::string(filled, '#').c_str(),
                   std::string(width - filled, ' ').c_str(), static_cast<long long>(p.steps),
                   static_cast<long long>(p.total_steps), p.fps, FormatDuration(eta).c_str(), eval);

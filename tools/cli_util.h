@@ -46,6 +46,13 @@ const CLI::Validator& SeedCheck();
 const CLI::Validator& CountCheck();
 // The run request of those options (--steps as a `steps=` override after the --set ones).
 il::RunRequest ToRunRequest(const RunArgs& args);
+// Under `mpirun -np R` (R > 1, a build with VILD_MPI): the data-parallel workers of one run (MPI initialised once;
+// ranks other than 0 send stdout to /dev/null); otherwise null.
+rl::Collective* DataParallelWorkers();
+// The end of a data-parallel run on every rank (MPI_Finalize); nothing for null.
+void EndDataParallel(rl::Collective* comm);
+// "" or ", data-parallel on R ranks (each collects 1/R of every batch)" for a command's first line.
+std::string DataParallelLabel(const rl::Collective* comm);
 // --init-policy as an absolute path for config.yaml ("" when not given); throws when combined with --resume.
 std::string InitPolicyArg(const std::string& init_policy, const std::string& resume);
 // The BLAS kernels and malloc in use, for benchmark headers: "BLAS OpenBLAS SkylakeX, malloc tcmalloc".

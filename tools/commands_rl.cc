@@ -38,10 +38,14 @@ void RunRl(const RlArgs& args) {
   if (!run->resumed() && !cfg.init_policy.empty()) std::printf("policy warm-started from %s\n", cfg.init_policy.c_str());
   rl::Trainer& trainer = run->trainer();
   trainer.set_progress_callback(MakeReporter());
-  std::printf("vild rl: %s on %s, %lld steps, seed %llu -> %s%s\n", cfg.algo.c_str(), cfg.env.c_str(),
+  std::printf("vild rl: %s on %s, %lld steps, seed %llu -> %s%s%s\n", cfg.algo.c_str(), cfg.env.c_str(),
               static_cast<long long>(cfg.trainer.total_steps), static_cast<unsigned long long>(cfg.seed),
-              cfg.trainer.out_dir.c_str(), run->resumed() ? " (resumed)" : "");
+              cfg.trainer.out_dir.c_str(), run->resumed() ? " (resumed)" : "", DataParallelLabel(req.comm).c_str());
   trainer.Run(run->resumed());
+  if (req.comm != nullptr && req.comm->rank() != 0) {
+    EndDataParallel(req.comm);
+    return;
+  }
   const auto& evals = trainer.eval_history();
   size_t n = 0;
   const double last100 = MeanOfLast(evals, 100, &n);
@@ -49,6 +53,7 @@ void RunRl(const RlArgs& args) {
               evals.empty() ? NAN : evals.back().second, trainer.best_eval_return(), n, last100);
   std::printf("wrote %s/{config.yaml, progress.csv, monitor.csv, checkpoint.pt, policy.pt, best_model.pt}\n",
               cfg.trainer.out_dir.c_str());
+  EndDataParallel(req.comm);
 }
 
 struct EvalArgs {

@@ -69,17 +69,22 @@ void RunTrain(const TrainArgs& args) {
   std::string upper = cfg.il;
   for (char& ch : upper) ch = static_cast<char>(std::toupper(static_cast<unsigned char>(ch)));
   const std::string inner = method.offline ? std::string("offline") : cfg.algo;
-  std::printf("vild train: %s + %s on %s from %s (K = %lld, %lld pairs), %lld %s, seed %llu -> %s%s\n", upper.c_str(),
-              inner.c_str(), cfg.env.c_str(), cfg.demos.c_str(), static_cast<long long>(demos.num_demonstrators()),
-              static_cast<long long>(demos.size()), static_cast<long long>(cfg.trainer.total_steps),
-              method.offline ? "gradient steps" : "steps", static_cast<unsigned long long>(cfg.seed), out.c_str(),
-              run->resumed() ? " (resumed)" : "");
+  std::printf("vild train: %s + %s on %s from %s (K = %lld, %lld pairs), %lld %s, seed %llu -> %s%s%s\n",
+              upper.c_str(), inner.c_str(), cfg.env.c_str(), cfg.demos.c_str(),
+              static_cast<long long>(demos.num_demonstrators()), static_cast<long long>(demos.size()),
+              static_cast<long long>(cfg.trainer.total_steps), method.offline ? "gradient steps" : "steps",
+              static_cast<unsigned long long>(cfg.seed), out.c_str(), run->resumed() ? " (resumed)" : "",
+              DataParallelLabel(req.comm).c_str());
   const double pre = run->Pretrain();
   if (!std::isnan(pre) && vild != nullptr) {
     std::printf("q_psi mean pre-trained toward u (%lld steps): final loss %.5f\n",
                 static_cast<long long>(cfg.vild.bc_steps), pre);
   }
   trainer.Run(run->resumed());
+  if (req.comm != nullptr && req.comm->rank() != 0) {  // rank 0 writes the run's report
+    EndDataParallel(req.comm);
+    return;
+  }
 
   const il::RunOutcome o = il::FinishRun(*run);
   if (!o.quality_table.empty()) {
@@ -94,6 +99,7 @@ void RunTrain(const TrainArgs& args) {
   std::printf("wrote %s/{config.yaml, progress.csv, monitor.csv,%s report.json, checkpoint.pt, policy.pt, "
               "best_model.pt}\n",
               out.c_str(), ranking != nullptr ? " demonstrator_quality.{csv,json}," : "");
+  EndDataParallel(req.comm);
 }
 
 }  // namespace

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "vild/core/files.h"
+#include "vild/core/rng.h"
 #include "vild/env/registry.h"
 #include "vild/env/wrappers.h"
 #include "vild/il/method.h"
@@ -93,8 +94,16 @@ class RunImpl final : public Run {
     if (!resumed_ && !cfg_.init_policy.empty() && !fs::is_regular_file(cfg_.init_policy)) {
       throw std::invalid_argument("--init-policy " + cfg_.init_policy + " does not exist or is not a file");
     }
-    if (!out.empty()) {
-      if (resumed_ && !fs::is_directory(out)) throw std::invalid_argument("--resume " + out + ": no such run directory");
+    comm_ = req.comm != nullptr && req.comm->size() > 1 ? req.comm : nullptr;
+    if (comm_ != nullptr && method != nullptr && method->offline) {
+      throw std::invalid_argument(cfg_.il + " is an offline method: it has no data-parallel training; run it on one "
+                                  "rank, or spread its seeds over the ranks with `mpirun vild sweep`");
+    }
+    const bool writer = comm_ == nullptr || comm_->rank() == 0;
+    if (!out.empty() && resumed_ && !fs::is_directory(out)) {
+      throw std::invalid_argument("--resume " + out + ": no such run directory");
+    }
+    if (!out.empty() && writer) {
       created_ = fs::create_directories(out);
       lock_ = std::make_unique<DirLock>(out);  // before anything is written: one process per run directory
       WriteTextAtomically(out + "/config.yaml", config::ToYaml(cfg_));
@@ -120,7 +129,8 @@ class RunImpl final : public Run {
 
  private:
   void Build(std::unique_ptr<Env> env, const Method* method, const std::string& out, const EnvOptions& options) {
-    const MethodSetup setup{cfg_, demos_, env->spec(), out};
+    const bool writer = comm_ == nullptr || comm_->rank() == 0;
+    const MethodSetup setup{cfg_, demos_, env->spec(), writer ? out : std::string()};
     if (method != nullptr && !method->offline) learner_ = method->learner(setup);
     const int contexts = method != nullptr && method->contexts ? method->contexts(cfg_) : 0;
     if (learner_ && learner_->execution_noise() > 0) {  // the agent acts in [-1, 1]; the noise is added there
@@ -131,14 +141,22 @@ class RunImpl final : public Run {
       env = std::make_unique<EpisodeContext>(std::move(env), contexts);
       eval_env = std::make_unique<EpisodeContext>(std::move(eval_env), contexts);
     }
+    // Data-parallel rank r > 0 draws its own episodes: its own agent seed (env resets, action noise); rank 0's
+    // parameters are broadcast to all by set_collective.
+    const uint64_t agent_seed = comm_ == nullptr || comm_->rank() == 0
+                                    ? cfg_.seed
+                                    : SeedFor(cfg_.seed, static_cast<uint64_t>(comm_->rank()));
     std::unique_ptr<rl::Agent> agent = method != nullptr && method->offline
                                            ? method->agent(setup)
-                                           : rl::MakeAgent(cfg_.algo, std::move(env), cfg_.agent, cfg_.seed);
+                                           : rl::MakeAgent(cfg_.algo, std::move(env), cfg_.agent, agent_seed);
     if (!resumed_ && !cfg_.init_policy.empty()) agent->InitPolicy(cfg_.init_policy);
+    if (comm_ != nullptr) agent->set_collective(comm_);  // throws for an algorithm without a data-parallel update
     trainer_ = std::make_unique<rl::Trainer>(cfg_.trainer, std::move(agent), std::move(eval_env), cfg_.seed);
     if (learner_) trainer_->set_reward_learner(learner_.get());
+    if (comm_ != nullptr) trainer_->set_collective(comm_);
   }
 
+  rl::Collective* comm_ = nullptr;  // data-parallel workers (null: one process)
   std::unique_ptr<DirLock> lock_;  // first in, last out: held until everything else is gone
   bool created_ = false;           // this process created the run directory
   config::RlRunConfig cfg_;

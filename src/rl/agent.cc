@@ -167,8 +167,18 @@ class OnPolicyAgent final : public Agent {
 
   const std::string& algo() const override { return algo_; }
 
+  void set_collective(Collective* comm) override {
+    if constexpr (std::is_same_v<Algo, Trpo>) {
+      impl_.set_collective(comm);
+      workers_ = comm != nullptr ? comm->size() : 1;
+    } else {
+      Agent::set_collective(comm);
+    }
+  }
+
   Collected Collect() override {
-    batch_ = collector_.Collect(*impl_.policy(), impl_.config().min_batch_steps, impl_.generator());
+    const int64_t min_steps = (impl_.config().min_batch_steps + workers_ - 1) / workers_;  // this worker's share
+    batch_ = collector_.Collect(*impl_.policy(), min_steps, impl_.generator());
     Collected c;
     c.steps = batch_.size();
     c.episode_returns = std::move(batch_.episode_returns);
@@ -241,6 +251,7 @@ class OnPolicyAgent final : public Agent {
   Algo impl_;
   OnPolicyCollector collector_;
   OnPolicyBatch batch_;  // the last Collect's
+  int64_t workers_ = 1;  // data-parallel workers sharing each batch
 };
 
 // SAC: one env step per iteration, one update per step after the warm-up.
@@ -389,6 +400,12 @@ class SquashedRunner final : public PolicyRunner {
 };
 
 }  // namespace
+
+void Agent::set_collective(Collective* comm) {
+  if (comm == nullptr || comm->size() <= 1) return;
+  throw std::invalid_argument(algo() + " has no data-parallel update (only trpo has): run it on one rank, or spread "
+                              "its seeds over the ranks with `mpirun vild sweep`");
+}
 
 std::unique_ptr<Agent> MakeAgent(const std::string& algo, std::unique_ptr<Env> env, const AgentConfigs& configs,
                                  uint64_t seed) {

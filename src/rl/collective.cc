@@ -54,4 +54,66 @@ double ParameterDivergence(Collective* c, const std::vector<torch::Tensor>& para
   return Sum(c, (mine - root).abs().max().item<double>());  // each term >= 0: zero iff all are identical
 }
 
+std::vector<std::string> Collective::Gather(const std::string& bytes, int root) {
+  const int n = size();
+  std::vector<double> lengths(static_cast<size_t>(n), 0.0);
+  lengths[static_cast<size_t>(rank())] = static_cast<double>(bytes.size());
+  SumInPlace(lengths.data(), lengths.size());
+  size_t longest = 0;
+  for (double l : lengths) longest = std::max(longest, static_cast<size_t>(l));
+  std::vector<float> buf(longest * static_cast<size_t>(n), 0.0f);  // rank r's bytes at [r * longest, ...)
+  for (size_t i = 0; i < bytes.size(); ++i) {
+    buf[static_cast<size_t>(rank()) * longest + i] = static_cast<float>(static_cast<unsigned char>(bytes[i]));
+  }
+  SumInPlace(buf.data(), buf.size());
+  std::vector<std::string> out;
+  if (rank() != root) return out;
+  for (int r = 0; r < n; ++r) {
+    std::string s(static_cast<size_t>(lengths[static_cast<size_t>(r)]), '\0');
+    for (size_t i = 0; i < s.size(); ++i) s[i] = static_cast<char>(static_cast<unsigned char>(buf[r * longest + i]));
+    out.push_back(std::move(s));
+  }
+  return out;
+}
+
+torch::Tensor AllGatherRows(Collective* c, const torch::Tensor& local, int64_t* offset) {
+  if (!Parallel(c)) {
+    if (offset != nullptr) *offset = 0;
+    return local;
+  }
+  const int n = c->size(), me = c->rank();
+  std::vector<double> rows(static_cast<size_t>(n), 0.0);
+  rows[static_cast<size_t>(me)] = static_cast<double>(local.size(0));
+  c->SumInPlace(rows.data(), rows.size());
+  int64_t total = 0, start = 0;
+  for (int r = 0; r < n; ++r) {
+    if (r == me) start = total;
+    total += static_cast<int64_t>(rows[static_cast<size_t>(r)]);
+  }
+  std::vector<int64_t> shape = local.sizes().vec();
+  shape[0] = total;
+  torch::Tensor all = torch::zeros(shape, torch::kFloat32);  // (sum of rows, ...): zeros except this worker's rows
+  all.slice(0, start, start + local.size(0)).copy_(local.detach().to(torch::kFloat32));
+  c->SumInPlace(all.data_ptr<float>(), static_cast<size_t>(all.numel()));  // x + 0 = x: the rows arrive exact
+  if (offset != nullptr) *offset = start;
+  return all;
+}
+
+std::vector<double> AllGather(Collective* c, const std::vector<double>& local) {
+  if (!Parallel(c)) return local;
+  const int n = c->size(), me = c->rank();
+  std::vector<double> counts(static_cast<size_t>(n), 0.0);
+  counts[static_cast<size_t>(me)] = static_cast<double>(local.size());
+  c->SumInPlace(counts.data(), counts.size());
+  size_t total = 0, start = 0;
+  for (int r = 0; r < n; ++r) {
+    if (r == me) start = total;
+    total += static_cast<size_t>(counts[static_cast<size_t>(r)]);
+  }
+  std::vector<double> all(total, 0.0);
+  std::copy(local.begin(), local.end(), all.begin() + static_cast<std::ptrdiff_t>(start));
+  if (total > 0) c->SumInPlace(all.data(), all.size());
+  return all;
+}
+
 }  // namespace vild::rl

@@ -35,4 +35,21 @@ void MpiCollective::Broadcast(float* data, size_t n, int root) {
   MPI_Bcast(data, Count(n), MPI_FLOAT, root, MPI_COMM_WORLD);
 }
 
+std::vector<std::string> MpiCollective::Gather(const std::string& bytes, int root) {
+  int mine = Count(bytes.size());
+  std::vector<int> lengths(static_cast<size_t>(size_), 0), displs(static_cast<size_t>(size_), 0);
+  MPI_Gather(&mine, 1, MPI_INT, lengths.data(), 1, MPI_INT, root, MPI_COMM_WORLD);
+  std::string all;
+  if (rank_ == root) {
+    size_t total = 0;
+    for (int r = 0; r < size_; ++r) displs[static_cast<size_t>(r)] = Count(total), total += lengths[static_cast<size_t>(r)];
+    all.resize(total);
+  }
+  MPI_Gatherv(bytes.data(), mine, MPI_BYTE, all.data(), lengths.data(), displs.data(), MPI_BYTE, root, MPI_COMM_WORLD);
+  std::vector<std::string> out;
+  if (rank_ != root) return out;
+  for (int r = 0; r < size_; ++r) out.push_back(all.substr(static_cast<size_t>(displs[static_cast<size_t>(r)]), static_cast<size_t>(lengths[static_cast<size_t>(r)])));
+  return out;
+}
+
 }  // namespace vild::rl

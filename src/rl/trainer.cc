@@ -271,22 +271,28 @@ void Trainer::WriteRow(Row row) {
 }
 
 void Trainer::Run(bool resume) {
-  const std::string dir = config_.out_dir;
+  const std::string run_dir = config_.out_dir;  // every worker reads the checkpoint; only the writer writes
+  const std::string dir = writer() ? run_dir : std::string();
   if (!dir.empty()) fs::create_directories(dir);
   if (resume) {
-    if (dir.empty()) throw std::invalid_argument("resume needs a run directory");
-    LoadCheckpoint(dir + "/checkpoint.pt");
+    if (run_dir.empty()) throw std::invalid_argument("resume needs a run directory");
+    LoadCheckpoint(run_dir + "/checkpoint.pt");
     last_checkpoint_ = steps_;
+  }
+  if (resume && !dir.empty()) {
     // Rows are evaluations; the checkpoint holds those before next_eval_ (one at its own step comes after it).
     // A file without its header (lost to a crash of an older binary) starts again from a header.
     if (!TruncateCsvAfter(dir + "/progress.csv", next_eval_ - 1, 1)) WriteTextAtomically(dir + "/progress.csv", ProgressHeader());
     if (!TruncateCsvAfter(dir + "/monitor.csv", steps_, 2)) WriteTextAtomically(dir + "/monitor.csv", MonitorHeader());
     csv_keys_ = AlignCsvColumns(dir + "/progress.csv", csv_keys_);  // a run started by a binary with other metrics
     if (learner_ != nullptr) learner_->OnResume(steps_);
-    agent_->OnResume(steps_);
-  } else if (!dir.empty()) {
-    WriteTextAtomically(dir + "/progress.csv", ProgressHeader());
-    WriteTextAtomically(dir + "/monitor.csv", MonitorHeader());
+  }
+  if (resume) agent_->OnResume(steps_);
+  if (!resume && !run_dir.empty()) {
+    if (!dir.empty()) {
+      WriteTextAtomically(dir + "/progress.csv", ProgressHeader());
+      WriteTextAtomically(dir + "/monitor.csv", MonitorHeader());
+    }
     next_eval_ = 0;
     next_checkpoint_ = config_.checkpoint_every;
   }
@@ -309,15 +315,29 @@ void Trainer::Run(bool resume) {
   while (steps_ < config_.total_steps) {
     if (steps_ >= next_eval_) {  // before this step's update, so step 0 evaluates the untrained policy
       elapsed_s_ = elapsed_before + std::chrono::duration<double>(Clock::now() - start).count();
-      StartEvaluation(with_hooks());
+      if (writer()) StartEvaluation(with_hooks());
       while (next_eval_ <= steps_) next_eval_ += config_.eval_every;
     }
     Collected r = agent_->Collect();
+    if (parallel()) {  // every worker's steps and finished episodes, in rank order
+      r.steps = static_cast<int64_t>(std::llround(Sum(comm_, static_cast<double>(r.steps))));
+      r.episode_returns = AllGather(comm_, r.episode_returns);
+      const std::vector<double> lengths =
+          AllGather(comm_, std::vector<double>(r.episode_lengths.begin(), r.episode_lengths.end()));
+      r.episode_lengths.assign(lengths.begin(), lengths.end());
+    }
     if (r.experience) {
-      if (learner_ != nullptr) {  // the learner trains on the batch, then rewards it
+      if (learner_ != nullptr) {  // the learner trains on the batch (all workers' rows), then rewards it
         const LearnerContext context{steps_ + r.steps, agent_->entropy_coef(), agent_.get()};
-        learner_->Update(*r.experience, context);
-        r.experience->rewards = learner_->Reward(*r.experience);
+        Experience& mine = *r.experience;
+        int64_t offset = 0;
+        const Experience all = !parallel() ? mine
+                                           : Experience{AllGatherRows(comm_, mine.obs, &offset),
+                                                        AllGatherRows(comm_, mine.actions),
+                                                        AllGatherRows(comm_, mine.next_obs),
+                                                        AllGatherRows(comm_, mine.rewards), mine.replay};
+        learner_->Update(all, context);
+        mine.rewards = learner_->Reward(all).slice(0, offset, offset + mine.size());  // (B) this worker's rows
       }
       Metrics m = agent_->Learn(*r.experience);
       CheckFinite(m, steps_ + r.steps, last_checkpoint_, dir);
@@ -344,22 +364,21 @@ void Trainer::Run(bool resume) {
                                              std::to_string(r.episode_lengths[i]) + "," + FormatValue(elapsed_s_));
       }
     }
-    if (!dir.empty() && config_.checkpoint_every > 0 && steps_ >= next_checkpoint_ && steps_ < config_.total_steps) {
+    if (!run_dir.empty() && config_.checkpoint_every > 0 && steps_ >= next_checkpoint_ &&
+        steps_ < config_.total_steps) {
       FinishEvaluation();  // the checkpoint holds every evaluation up to its step, and the eval env is idle
-      SaveCheckpoint(dir + "/checkpoint.pt");
+      SaveCheckpoint(run_dir + "/checkpoint.pt");  // every worker takes part; the writer writes
       last_checkpoint_ = steps_;
       while (next_checkpoint_ <= steps_) next_checkpoint_ += config_.checkpoint_every;
     }
   }
   if (steps_ >= next_eval_) {  // the final policy, when it falls on the schedule (eval_every divides steps)
-    StartEvaluation(with_hooks());
+    if (writer()) StartEvaluation(with_hooks());
     while (next_eval_ <= steps_) next_eval_ += config_.eval_every;
   }
   FinishEvaluation();
-  if (!dir.empty()) {
-    SaveCheckpoint(dir + "/checkpoint.pt");
-    SavePolicyFile(*agent_, dir + "/policy.pt");
-  }
+  if (!run_dir.empty()) SaveCheckpoint(run_dir + "/checkpoint.pt");
+  if (!dir.empty()) SavePolicyFile(*agent_, dir + "/policy.pt");
 }
 
 std::string Trainer::ProgressHeader() const {
@@ -373,9 +392,32 @@ std::string Trainer::MonitorHeader() const {
   return "#" + monitor_header.dump() + "\ntotal_steps,r,l,t\n";
 }
 
+namespace {
+std::string ArchiveBytes(torch::serialize::OutputArchive& archive) {
+  std::string bytes;
+  archive.save_to([&bytes](const void* data, size_t n) {
+    bytes.append(static_cast<const char*>(data), n);
+    return n;
+  });
+  return bytes;
+}
+}  // namespace
+
 void Trainer::SaveCheckpoint(const std::string& path) const {
   torch::serialize::OutputArchive archive, agent;
   agent_->Save(agent);
+  if (parallel()) {  // every worker's agent, at rank 0: "agent" is rank 0's, "agent_rank<r>" the others' bytes
+    torch::serialize::OutputArchive own;  // save_to finishes an archive: a second one for the bytes
+    agent_->Save(own);
+    const std::vector<std::string> agents = comm_->Gather(ArchiveBytes(own), 0);
+    if (!writer()) return;
+    archive.write("ranks", torch::tensor(static_cast<int64_t>(agents.size())));
+    for (size_t r = 1; r < agents.size(); ++r) {
+      torch::Tensor bytes = torch::empty({static_cast<int64_t>(agents[r].size())}, torch::kUInt8);
+      std::memcpy(bytes.data_ptr<uint8_t>(), agents[r].data(), agents[r].size());
+      archive.write("agent_rank" + std::to_string(r), bytes);
+    }
+  }
   archive.write("agent", agent);
   if (learner_ != nullptr) {  // under "hooks", the key of checkpoints written before the seam
     torch::serialize::OutputArchive learner;
@@ -421,7 +463,21 @@ void Trainer::LoadCheckpoint(const std::string& path) {
 void Trainer::LoadCheckpointEntries(const std::string& path) {
   torch::serialize::InputArchive archive, agent;
   archive.load_from(path);
-  archive.read("agent", agent);
+  torch::Tensor ranks_written;
+  const int64_t written = archive.try_read("ranks", ranks_written) ? ranks_written.item<int64_t>() : 1;
+  const int64_t ranks = comm_ != nullptr ? comm_->size() : 1;
+  if (written != ranks) {
+    throw std::invalid_argument("checkpoint " + path + " was written by a run on " + std::to_string(written) +
+                                " rank(s); resume it on as many (mpirun -np " + std::to_string(written) + "), not " +
+                                std::to_string(ranks));
+  }
+  if (comm_ == nullptr || comm_->rank() == 0) {
+    archive.read("agent", agent);
+  } else {
+    torch::Tensor bytes;
+    archive.read("agent_rank" + std::to_string(comm_->rank()), bytes);
+    agent.load_from(reinterpret_cast<const char*>(bytes.data_ptr<uint8_t>()), static_cast<size_t>(bytes.numel()));
+  }
   agent_->Load(agent);
   if (learner_ != nullptr) {
     torch::serialize::InputArchive learner;

@@ -68,20 +68,41 @@ Trpo::Trpo(const EnvSpec& spec, const TrpoConfig& config, uint64_t seed)
 
 double Trpo::UpdateValue(const torch::Tensor& obs, const torch::Tensor& returns) {
   const int64_t n = obs.size(0);
+  // Mini-batch bounds: value_batch rows each. Data-parallel workers must take the same number of (reduced) steps:
+  // when their row counts differ, each splits its rows evenly into as many mini-batches as the largest needs.
+  int64_t count = (n + config_.value_batch - 1) / config_.value_batch;
+  bool even = false;
+  if (comm_ != nullptr && comm_->size() > 1) {
+    const std::vector<double> rows = AllGather(comm_, {static_cast<double>(n)});
+    const double most = *std::max_element(rows.begin(), rows.end());
+    if (*std::min_element(rows.begin(), rows.end()) != most) {
+      even = true;
+      count = (static_cast<int64_t>(most) + config_.value_batch - 1) / config_.value_batch;
+    }
+  }
   double loss_sum = 0.0;
   int batches = 0;
   for (int epoch = 0; epoch < config_.value_epochs; ++epoch) {
     const torch::Tensor perm = torch::randperm(n, gen_, torch::kLong);  // (T)
-    for (int64_t start = 0; start < n; start += config_.value_batch) {
-      const torch::Tensor idx = perm.slice(0, start, std::min(n, start + config_.value_batch));
-      const torch::Tensor loss = (value_->forward(obs.index_select(0, idx)) - returns.index_select(0, idx)).pow(2).mean();
+    for (int64_t b = 0; b < count; ++b) {
+      const int64_t start = even ? b * n / count : b * config_.value_batch;
+      const int64_t end = even ? (b + 1) * n / count : std::min(n, start + config_.value_batch);
+      const torch::Tensor idx = perm.slice(0, start, end);
       value_opt_->zero_grad();
-      loss.backward();
+      double local_loss = 0.0;
+      if (end > start) {
+        const torch::Tensor loss =
+            (value_->forward(obs.index_select(0, idx)) - returns.index_select(0, idx)).pow(2).mean();
+        loss.backward();
+        local_loss = loss.item<double>();
+      } else {  // an empty share of a mini-batch: no rows, no weight in the mean
+        for (torch::Tensor& p : value_->parameters()) p.mutable_grad() = torch::zeros_like(p);
+      }
       if (comm_ != nullptr && comm_->size() > 1) {  // the mean gradient over the workers' mini-batches
-        for (torch::Tensor& p : value_->parameters()) p.mutable_grad() = RowMean(comm_, p.grad(), idx.size(0));
+        for (torch::Tensor& p : value_->parameters()) p.mutable_grad() = RowMean(comm_, p.grad(), end - start);
       }
       value_opt_->step();
-      loss_sum += RowMean(comm_, loss.item<double>(), idx.size(0));
+      loss_sum += RowMean(comm_, local_loss, end - start);
       ++batches;
     }
   }
@@ -168,6 +189,16 @@ TrpoMetrics Trpo::Update(const OnPolicyBatch& batch) {
   nn::RunConcurrently(
       config_.update_threads > 1 && !parallel, [&] { m.value_loss = UpdateValue(obs, returns); },
       [&] { PolicyStep(obs, act, adv, m); });
+  // Every few updates, data-parallel workers check that their parameters are still identical (issue 34).
+  if (parallel && ++updates_ % kDivergenceCheckEvery == 0) {
+    std::vector<torch::Tensor> params = policy_->parameters();
+    for (const torch::Tensor& p : value_->parameters()) params.push_back(p);
+    const double divergence = ParameterDivergence(comm_, params);
+    if (divergence != 0.0) {
+      throw std::runtime_error("trpo: after update " + std::to_string(updates_) + " the workers' parameters differ (by " +
+                               std::to_string(divergence) + " summed over workers): the data-parallel run stopped");
+    }
+  }
   return m;
 }
 

@@ -27,6 +27,10 @@ struct RunRequest {
   std::vector<std::string> overrides;  // key=value, applied in order
   std::string resume;   // a run directory to continue from its checkpoint
   std::string init_policy;  // absolute path of a policy file to warm-start from
+  // Data-parallel workers (not owned; null or one worker: a single process). Every rank sets up the same run;
+  // rank 0 alone creates and writes the run directory, the others read it (resume). Rank r > 0 seeds its agent
+  // and training env with SeedFor(seed, r); the reward learner keeps the run's seed on every rank.
+  rl::Collective* comm = nullptr;
 };
 
 class Run {

@@ -55,6 +55,10 @@ class Agent : public PolicyDensity {
   virtual void OnResume(int64_t steps) { (void)steps; }
   // The policy's entropy weight: the fixed coefficient (TRPO, PPO) or SAC's current alpha.
   virtual double entropy_coef() const = 0;
+  // Data-parallel training (issue 34): this worker of `comm` collects its 1/R share of each batch on its own env
+  // and the update combines all shares. Throws std::invalid_argument for an algorithm without a data-parallel
+  // update (PPO, SAC: run their seeds as separate jobs, `mpirun vild sweep`).
+  virtual void set_collective(Collective* comm);
   // Everything to resume bit-identically: algorithm, training env and collector state.
   virtual void Save(torch::serialize::OutputArchive& archive) const = 0;
   virtual void Load(torch::serialize::InputArchive& archive) = 0;

@@ -6,6 +6,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include <torch/torch.h>
@@ -22,6 +23,10 @@ class Collective {
   virtual void SumInPlace(float* data, size_t n) = 0;
   // Worker `root`'s values to everyone.
   virtual void Broadcast(float* data, size_t n, int root) = 0;
+  // Every worker's bytes at `root` (in rank order; empty elsewhere): the checkpoint of a data-parallel run, which
+  // rank 0 writes with every worker's agent in it. The default goes through SumInPlace (one float per byte); MPI
+  // gathers directly.
+  virtual std::vector<std::string> Gather(const std::string& bytes, int root);
 };
 
 // The helpers the updates use; each is the identity (no call) when `c` is null or has one worker.
@@ -32,6 +37,11 @@ torch::Tensor Sum(Collective* c, const torch::Tensor& t);
 // sum_r rows_r x_r / sum_r rows_r (exact for any split).
 double RowMean(Collective* c, double local_mean, int64_t rows);
 torch::Tensor RowMean(Collective* c, const torch::Tensor& local_mean, int64_t rows);
+// Every worker's rows of `local` (the same trailing shape on all), concatenated in rank order, on every worker;
+// `offset` (optional) receives the index of this worker's first row. Exact: the rows are copied, not summed.
+torch::Tensor AllGatherRows(Collective* c, const torch::Tensor& local, int64_t* offset = nullptr);
+// Every worker's values, concatenated in rank order, on every worker.
+std::vector<double> AllGather(Collective* c, const std::vector<double>& local);
 // Rank 0's parameter values to every worker (the start of a data-parallel run).
 void BroadcastParameters(Collective* c, const std::vector<torch::Tensor>& params);
 // Over the workers, the sum of each one's largest |difference| between its parameters and rank 0's: the same on

@@ -15,6 +15,7 @@ class MpiCollective : public Collective {
   void SumInPlace(double* data, size_t n) override;
   void SumInPlace(float* data, size_t n) override;
   void Broadcast(float* data, size_t n, int root) override;
+  std::vector<std::string> Gather(const std::string& bytes, int root) override;
 
  private:
   int rank_ = 0, size_ = 1;

@@ -66,6 +66,12 @@ class Trainer {
   // Not owned; set before Run. The trainer updates it on every batch an agent update is due on and hands the
   // agent its reward instead of the env's; its MetricKeys become progress.csv columns.
   void set_reward_learner(RewardLearner* learner);
+  // Data-parallel training (issue 34), set before Run with the agent's own set_collective: the step count is every
+  // worker's; the reward learner trains on (and rewards) the whole batch gathered from all workers, so every
+  // worker's learner stays identical without a reduction of its own; rank 0 alone evaluates and writes the files,
+  // and its checkpoint holds every worker's agent (training env, collector and generator states) so the run resumes
+  // bit-identically under the same number of ranks (another number is an error naming both).
+  void set_collective(Collective* comm) { comm_ = comm; }
 
   Agent& agent() { return *agent_; }
   int64_t steps() const { return steps_; }
@@ -118,6 +124,9 @@ class Trainer {
   std::vector<std::string> csv_keys_;
   std::unique_ptr<TensorBoardWriter> tensorboard_;  // when out_dir is set and config_.tensorboard
   std::optional<PendingEval> pending_;
+  Collective* comm_ = nullptr;
+  bool writer() const { return comm_ == nullptr || comm_->rank() == 0; }  // evaluates and writes the run's files
+  bool parallel() const { return comm_ != nullptr && comm_->size() > 1; }
 };
 
 }  // namespace vild::rl

@@ -81,12 +81,13 @@ class Trpo {
   at::Generator& generator() { return gen_; }
   const TrpoConfig& config() const { return config_; }
 
-  // Data-parallel workers (null: one process). Each worker updates on its own share of the batch, all shares of
-  // equal size; the gradient, every Fisher-vector product, the surrogate and KL of the line search and the
+  // Data-parallel workers (null: one process). Each worker updates on its own share of the batch (shares may differ
+  // in size: every mean is over all the workers' rows); the gradient, every Fisher-vector product, the surrogate and KL of the line search and the
   // advantages' normalisation are combined over the workers, so each takes the same step (the one a single process
   // takes on the whole batch, up to float32 summation order), and the value net's mini-batch gradients are
-  // averaged. The policy step and the value epochs then run one after the other (the reductions keep one order).
-  // Call before the first update; it broadcasts rank 0's parameters.
+  // averaged (unequal shares are split into equally many mini-batches). The policy step and the value epochs then
+  // run one after the other (the reductions keep one order). Every 20 updates the workers compare their parameters
+  // and stop with an error if they differ. Call before the first update; it broadcasts rank 0's parameters.
   void set_collective(Collective* comm);
 
   void Save(torch::serialize::OutputArchive& archive) const;
@@ -103,6 +104,8 @@ class Trpo {
   std::unique_ptr<torch::optim::Adam> value_opt_;
   at::Generator gen_;
   Collective* comm_ = nullptr;
+  static constexpr int64_t kDivergenceCheckEvery = 20;  // updates between the workers' parameter checks
+  int64_t updates_ = 0;                                 // updates since construction (the check's clock)
 };
 
 }  // namespace vild::rl
