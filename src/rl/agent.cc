@@ -168,7 +168,7 @@ class OnPolicyAgent final : public Agent {
   const std::string& algo() const override { return algo_; }
 
   void set_collective(Collective* comm) override {
-    if constexpr (std::is_same_v<Algo, Trpo>) {
+    if constexpr (std::is_same_v<Algo, Trpo> || std::is_same_v<Algo, Ppo>) {
       impl_.set_collective(comm);
       workers_ = comm != nullptr ? comm->size() : 1;
     } else {
@@ -403,7 +403,7 @@ class SquashedRunner final : public PolicyRunner {
 
 void Agent::set_collective(Collective* comm) {
   if (comm == nullptr || comm->size() <= 1) return;
-  throw std::invalid_argument(algo() + " has no data-parallel update (only trpo has): run it on one rank, or spread "
+  throw std::invalid_argument(algo() + " has no data-parallel update (trpo and ppo have): run it on one rank, or spread "
                               "its seeds over the ranks with `mpirun vild sweep`");
 }
 

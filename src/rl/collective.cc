@@ -37,6 +37,28 @@ torch::Tensor RowMean(Collective* c, const torch::Tensor& local_mean, int64_t ro
   return Sum(c, local_mean * static_cast<double>(rows)) / total;
 }
 
+void MeanGradients(Collective* c, const std::vector<torch::Tensor>& params, int64_t rows) {
+  if (!Parallel(c)) return;
+  int64_t n = 0;
+  for (const torch::Tensor& p : params) n += p.numel();
+  torch::Tensor buf = torch::zeros({n + 1}, torch::kFloat32);  // (P + 1): rows x gradient, then rows
+  int64_t at = 0;
+  for (const torch::Tensor& p : params) {
+    if (p.grad().defined()) buf.slice(0, at, at + p.numel()).copy_(p.grad().reshape({-1}).to(torch::kFloat32) * rows);
+    at += p.numel();
+  }
+  buf[n] = static_cast<float>(rows);
+  c->SumInPlace(buf.data_ptr<float>(), static_cast<size_t>(buf.numel()));
+  const double total = buf[n].item<double>();
+  at = 0;
+  for (const torch::Tensor& p : params) {
+    torch::Tensor g = torch::empty_like(p);  // its own storage: a view of buf could not be zeroed by the optimizer
+    g.copy_(buf.slice(0, at, at + p.numel()).view(p.sizes()) / total);
+    const_cast<torch::Tensor&>(p).mutable_grad() = g;
+    at += p.numel();
+  }
+}
+
 void BroadcastParameters(Collective* c, const std::vector<torch::Tensor>& params) {
   if (!Parallel(c)) return;
   torch::NoGradGuard no_grad;

@@ -50,10 +50,12 @@ PpoMetrics Ppo::Update(const OnPolicyBatch& batch) {
 
   // --- Advantages: GAE(lambda) with the value net before its update ---
   const Advantages est =
-      EstimateAdvantages(*value_, batch, config_.gamma, config_.gae_lambda, config_.timeout_as_terminal);
+      EstimateAdvantages(*value_, batch, config_.gamma, config_.gae_lambda, config_.timeout_as_terminal, comm_);
   const torch::Tensor& adv = est.advantages;   // (T)
   const torch::Tensor& returns = est.returns;  // (T)
-  m.explained_variance = est.explained_variance;
+  const int64_t rows = batch.size();
+  const bool parallel = comm_ != nullptr && comm_->size() > 1;  // reductions from one thread, in one order
+  m.explained_variance = RowMean(comm_, est.explained_variance, rows);
   torch::Tensor old_log_prob;
   {
     torch::NoGradGuard no_grad;
@@ -71,7 +73,7 @@ PpoMetrics Ppo::Update(const OnPolicyBatch& batch) {
     const torch::Tensor log_prob = dist.LogProb(act);  // (T)
     bool over_limit = false;
     if (epoch > 0) {
-      m.approx_kl = (old_log_prob - log_prob.detach()).mean().item<double>();
+      m.approx_kl = RowMean(comm_, (old_log_prob - log_prob.detach()).mean().item<double>(), rows);
       over_limit = m.approx_kl > 1.5 * config_.target_kl;
       if (over_limit && !step_then_stop) {  // the previous epoch's step is kept
         kl_current = true;
@@ -83,11 +85,14 @@ PpoMetrics Ppo::Update(const OnPolicyBatch& batch) {
     entropy = dist.Entropy().mean();
     policy_loss = -torch::min(ratio * adv, clipped * adv).mean() - config_.entropy_coef * entropy;
     // The value step reads nothing the policy step writes: side by side they give the numbers of one after the other.
+    // The mean gradient over every worker's rows (each worker's loss is a mean over its own rows).
+    const auto reduce = [&](torch::nn::Module& net) { MeanGradients(comm_, net.parameters(), rows); };
     nn::RunConcurrently(
-        config_.update_threads > 1,
+        config_.update_threads > 1 && !parallel,
         [&] {
           policy_opt_->zero_grad();
           policy_loss.backward();
+          reduce(*policy_);
           policy_opt_->step();
           policy_->ProjectLogStd();  // the forward pass clamps to the floor; the parameter follows
         },
@@ -95,6 +100,7 @@ PpoMetrics Ppo::Update(const OnPolicyBatch& batch) {
           value_loss = (value_->forward(obs) - returns).pow(2).mean();
           value_opt_->zero_grad();
           value_loss.backward();
+          reduce(*value_);
           value_opt_->step();
         });
     m.epochs = epoch + 1;
@@ -102,19 +108,35 @@ PpoMetrics Ppo::Update(const OnPolicyBatch& batch) {
   }
   if (!kl_current) {  // the last step taken still needs a pass for its KL
     torch::NoGradGuard no_grad;
-    m.approx_kl = (old_log_prob - policy_->forward(obs).LogProb(act)).mean().item<double>();
+    m.approx_kl = RowMean(comm_, (old_log_prob - policy_->forward(obs).LogProb(act)).mean().item<double>(), rows);
   }
-  m.policy_loss = policy_loss.item<double>();
-  m.value_loss = value_loss.item<double>();
-  m.entropy = entropy.item<double>();
-  m.clip_fraction = ((ratio.detach() - 1.0).abs() > config_.clip).to(torch::kFloat32).mean().item<double>();
+  m.policy_loss = RowMean(comm_, policy_loss.item<double>(), rows);
+  m.value_loss = RowMean(comm_, value_loss.item<double>(), rows);
+  m.entropy = RowMean(comm_, entropy.item<double>(), rows);
+  m.clip_fraction = RowMean(
+      comm_, ((ratio.detach() - 1.0).abs() > config_.clip).to(torch::kFloat32).mean().item<double>(), rows);
   {
     torch::NoGradGuard no_grad;
     const nn::DiagGaussian dist = policy_->forward(obs);  // after the last step: (T, act_dim) each
-    m.std_mean = torch::exp(dist.log_std).mean().item<double>();
-    m.mean_saturation = nn::MeanSaturation(dist.mean);
+    m.std_mean = RowMean(comm_, torch::exp(dist.log_std).mean().item<double>(), rows);
+    m.mean_saturation = RowMean(comm_, nn::MeanSaturation(dist.mean), rows);
+  }
+  if (parallel && ++updates_ % 20 == 0) {
+    std::vector<torch::Tensor> params = policy_->parameters();
+    for (const torch::Tensor& p : value_->parameters()) params.push_back(p);
+    const double divergence = ParameterDivergence(comm_, params);
+    if (divergence != 0.0) {
+      throw std::runtime_error("ppo: after update " + std::to_string(updates_) + " the workers' parameters differ (by " +
+                               std::to_string(divergence) + " summed over workers): the data-parallel run stopped");
+    }
   }
   return m;
+}
+
+void Ppo::set_collective(Collective* comm) {
+  comm_ = comm;
+  BroadcastParameters(comm_, policy_->parameters());
+  BroadcastParameters(comm_, value_->parameters());
 }
 
 void Ppo::Save(torch::serialize::OutputArchive& archive) const {

@@ -98,9 +98,7 @@ double Trpo::UpdateValue(const torch::Tensor& obs, const torch::Tensor& returns)
       } else {  // an empty share of a mini-batch: no rows, no weight in the mean
         for (torch::Tensor& p : value_->parameters()) p.mutable_grad() = torch::zeros_like(p);
       }
-      if (comm_ != nullptr && comm_->size() > 1) {  // the mean gradient over the workers' mini-batches
-        for (torch::Tensor& p : value_->parameters()) p.mutable_grad() = RowMean(comm_, p.grad(), end - start);
-      }
+      MeanGradients(comm_, value_->parameters(), end - start);  // over the workers' mini-batches (one reduction)
       value_opt_->step();
       loss_sum += RowMean(comm_, local_loss, end - start);
       ++batches;

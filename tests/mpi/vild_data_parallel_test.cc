@@ -5,6 +5,8 @@
 
 #include <cstdio>
 #include <memory>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -67,19 +69,16 @@ PointRun MakeRun(const data::Dataset& demos, rl::Collective* comm, int64_t steps
   return r;
 }
 
-// Plain TRPO through the data-parallel trainer: each rank collects 500 of each 1,000-step batch on its own env.
-// One process reaches better than -6 in 30 iterations (tests/rl/trpo_test.cc, measured -1.9); an untrained policy
-// scores about -40, and a reduction that is missing or counted twice stops the run or leaves it far below.
-TEST(TrpoDataParallelTrainerTest, TwoRanksLearnThePointTaskPastMinus6In30000Steps) {
-  rl::MpiCollective comm;
-  ASSERT_EQ(comm.size(), 2) << "run under mpirun -np 2";
+// Plain RL through the data-parallel trainer: each rank collects half of each 1,000-step batch on its own env.
+// Returns the greedy return before and after `steps`.
+std::pair<double, double> PointTaskOnTwoRanks(rl::MpiCollective& comm, const std::string& algo, int64_t steps) {
   rl::AgentConfigs agents;
-  agents.trpo.gamma = 0.99;
+  agents.trpo.gamma = 0.99;  // as tests/rl/trpo_test.cc
   const uint64_t seed = comm.rank() == 0 ? 7 : SeedFor(7, 1);
-  auto agent = rl::MakeAgent("trpo", std::make_unique<PointEnv>(), agents, seed);
+  auto agent = rl::MakeAgent(algo, std::make_unique<PointEnv>(), agents, seed);
   agent->set_collective(&comm);
   rl::TrainerConfig t;
-  t.total_steps = 30000;
+  t.total_steps = steps;
   t.eval_every = 10000;
   t.eval_episodes = 5;
   rl::Trainer trainer(t, std::move(agent), std::make_unique<PointEnv>(), 7);
@@ -87,11 +86,29 @@ TEST(TrpoDataParallelTrainerTest, TwoRanksLearnThePointTaskPastMinus6In30000Step
   const double before = GreedyReturn(trainer.agent());
   trainer.Run();
   const double after = GreedyReturn(trainer.agent());
-  std::printf("rank %d: TRPO on 2 ranks, %lld steps: greedy return %.2f -> %.2f\n", comm.rank(),
+  std::printf("rank %d: %s on 2 ranks, %lld steps: greedy return %.2f -> %.2f\n", comm.rank(), algo.c_str(),
               static_cast<long long>(trainer.steps()), before, after);
-  EXPECT_EQ(trainer.steps(), 30000);  // both ranks' steps: 30 batches of 2 x 500
+  EXPECT_EQ(trainer.steps(), steps);  // both ranks' steps: batches of 2 x 500
+  return {before, after};
+}
+
+// One process reaches better than -6 in 30 iterations (tests/rl/trpo_test.cc, measured -1.9); an untrained policy
+// scores about -40, and a reduction that is missing or counted twice stops the run or leaves it far below.
+TEST(TrpoDataParallelTrainerTest, TwoRanksLearnThePointTaskPastMinus6In30000Steps) {
+  rl::MpiCollective comm;
+  ASSERT_EQ(comm.size(), 2) << "run under mpirun -np 2";
+  const auto [before, after] = PointTaskOnTwoRanks(comm, "trpo", 30000);
   EXPECT_LT(before, -20.0);
   EXPECT_GT(after, -6.0);
+}
+
+// PPO: one process reaches better than -8 in 40 iterations (tests/rl/ppo_test.cc).
+TEST(PpoDataParallelTrainerTest, TwoRanksLearnThePointTaskPastMinus8In40000Steps) {
+  rl::MpiCollective comm;
+  ASSERT_EQ(comm.size(), 2) << "run under mpirun -np 2";
+  const auto [before, after] = PointTaskOnTwoRanks(comm, "ppo", 40000);
+  EXPECT_LT(before, -20.0);
+  EXPECT_GT(after, -8.0);
 }
 
 // VILD-TRPO: the reward learner trains on both ranks' rows gathered, so every rank's learner is the same (the c_k

@@ -42,6 +42,9 @@ torch::Tensor RowMean(Collective* c, const torch::Tensor& local_mean, int64_t ro
 torch::Tensor AllGatherRows(Collective* c, const torch::Tensor& local, int64_t* offset = nullptr);
 // Every worker's values, concatenated in rank order, on every worker.
 std::vector<double> AllGather(Collective* c, const std::vector<double>& local);
+// Replaces each parameter's gradient, a mean over this worker's `rows` rows, with the mean over all the workers'
+// rows, in one reduction (the gradients and the row count in one buffer). A missing gradient counts as zeros.
+void MeanGradients(Collective* c, const std::vector<torch::Tensor>& params, int64_t rows);
 // Rank 0's parameter values to every worker (the start of a data-parallel run).
 void BroadcastParameters(Collective* c, const std::vector<torch::Tensor>& params);
 // Over the workers, the sum of each one's largest |difference| between its parameters and rank 0's: the same on

@@ -12,6 +12,7 @@
 
 #include "vild/env/env.h"
 #include "vild/nn/policies.h"
+#include "vild/rl/collective.h"
 #include "vild/rl/on_policy.h"
 
 namespace vild::rl {
@@ -62,6 +63,13 @@ class Ppo {
   at::Generator& generator() { return gen_; }
   const PpoConfig& config() const { return config_; }
 
+  // Data-parallel workers (null: one process), as Trpo::set_collective: each worker's share of the batch, the
+  // advantages' normalisation, every epoch's policy and value gradients, the KL of the early stop and the metrics
+  // are combined over the workers (means over all their rows), so every worker takes the same steps and stops at
+  // the same epoch; the policy and value steps run one after the other. Broadcasts rank 0's parameters; every 20
+  // updates the workers compare them and stop with an error if they differ.
+  void set_collective(Collective* comm);
+
   void Save(torch::serialize::OutputArchive& archive) const;
   void Load(torch::serialize::InputArchive& archive);
 
@@ -72,6 +80,8 @@ class Ppo {
   std::unique_ptr<torch::optim::Adam> policy_opt_;
   std::unique_ptr<torch::optim::Adam> value_opt_;
   at::Generator gen_;
+  Collective* comm_ = nullptr;
+  int64_t updates_ = 0;  // updates since construction (the workers' parameter check every 20)
 };
 
 }  // namespace vild::rl
