@@ -14,6 +14,7 @@
 #include <map>
 #include <set>
 #include <stdexcept>
+#include <string_view>
 #include <thread>
 
 #include <nlohmann/json.hpp>
@@ -75,6 +76,15 @@ pid_t SpawnJob(const std::string& exe, const std::vector<std::string>& args, con
   std::vector<char*> argv;
   for (std::string& a : argv_s) argv.push_back(a.data());
   argv.push_back(nullptr);
+  // A job is one process, never a rank: under `mpirun vild sweep` the launcher's variables (OMPI_*, PMIX_*, PMI_*)
+  // are left out of its environment, so that the job's `vild train` does not take itself for a data-parallel rank.
+  std::vector<char*> envp;
+  for (char** e = environ; *e != nullptr; ++e) {
+    const std::string_view v(*e);
+    if (v.rfind("OMPI_", 0) == 0 || v.rfind("PMIX_", 0) == 0 || v.rfind("PMI_", 0) == 0) continue;
+    envp.push_back(*e);
+  }
+  envp.push_back(nullptr);
   const pid_t parent = ::getpid();
   const pid_t pid = ::fork();
   if (pid < 0) {
@@ -86,7 +96,7 @@ pid_t SpawnJob(const std::string& exe, const std::vector<std::string>& args, con
     if (::getppid() != parent) ::_exit(127);  // the sweep died before prctl took effect
     ::dup2(fd, STDOUT_FILENO);
     ::dup2(fd, STDERR_FILENO);
-    ::execv(exe.c_str(), argv.data());
+    ::execve(exe.c_str(), argv.data(), envp.data());
     const std::string msg = "vild: error: cannot run " + exe + ": " + std::strerror(errno) + "\n";
     [[maybe_unused]] const ssize_t n = ::write(STDERR_FILENO, msg.data(), msg.size());
     ::_exit(127);
