@@ -3,6 +3,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 #include "vild/nn/policies.h"
 
@@ -10,6 +12,20 @@ namespace vild::rl {
 
 namespace {
 bool Parallel(Collective* c) { return c != nullptr && c->size() > 1; }
+
+// Every worker's `count`, summed: the total over the workers, and in `start` the sum over the ranks before this one
+// (where this worker's items go in a concatenation in rank order).
+int64_t RankOffset(Collective* c, int64_t count, int64_t* start) {
+  std::vector<double> counts(static_cast<size_t>(c->size()), 0.0);
+  counts[static_cast<size_t>(c->rank())] = static_cast<double>(count);
+  c->SumInPlace(counts.data(), counts.size());
+  int64_t total = 0;
+  for (int r = 0; r < c->size(); ++r) {
+    if (r == c->rank()) *start = total;
+    total += static_cast<int64_t>(counts[static_cast<size_t>(r)]);
+  }
+  return total;
+}
 }  // namespace
 
 double Sum(Collective* c, double v) {
@@ -103,15 +119,8 @@ torch::Tensor AllGatherRows(Collective* c, const torch::Tensor& local, int64_t* 
     if (offset != nullptr) *offset = 0;
     return local;
   }
-  const int n = c->size(), me = c->rank();
-  std::vector<double> rows(static_cast<size_t>(n), 0.0);
-  rows[static_cast<size_t>(me)] = static_cast<double>(local.size(0));
-  c->SumInPlace(rows.data(), rows.size());
-  int64_t total = 0, start = 0;
-  for (int r = 0; r < n; ++r) {
-    if (r == me) start = total;
-    total += static_cast<int64_t>(rows[static_cast<size_t>(r)]);
-  }
+  int64_t start = 0;
+  const int64_t total = RankOffset(c, local.size(0), &start);
   std::vector<int64_t> shape = local.sizes().vec();
   shape[0] = total;
   torch::Tensor all = torch::zeros(shape, torch::kFloat32);  // (sum of rows, ...): zeros except this worker's rows
@@ -123,19 +132,20 @@ torch::Tensor AllGatherRows(Collective* c, const torch::Tensor& local, int64_t* 
 
 std::vector<double> AllGather(Collective* c, const std::vector<double>& local) {
   if (!Parallel(c)) return local;
-  const int n = c->size(), me = c->rank();
-  std::vector<double> counts(static_cast<size_t>(n), 0.0);
-  counts[static_cast<size_t>(me)] = static_cast<double>(local.size());
-  c->SumInPlace(counts.data(), counts.size());
-  size_t total = 0, start = 0;
-  for (int r = 0; r < n; ++r) {
-    if (r == me) start = total;
-    total += static_cast<size_t>(counts[static_cast<size_t>(r)]);
-  }
-  std::vector<double> all(total, 0.0);
+  int64_t start = 0;
+  const int64_t total = RankOffset(c, static_cast<int64_t>(local.size()), &start);
+  std::vector<double> all(static_cast<size_t>(total), 0.0);
   std::copy(local.begin(), local.end(), all.begin() + static_cast<std::ptrdiff_t>(start));
   if (total > 0) c->SumInPlace(all.data(), all.size());
   return all;
+}
+
+void CheckWorkersAgree(Collective* c, const std::vector<torch::Tensor>& params, const std::string& who, int64_t update) {
+  const double divergence = ParameterDivergence(c, params);
+  if (divergence != 0.0) {
+    throw std::runtime_error(who + ": after update " + std::to_string(update) + " the workers' parameters differ (by " +
+                             std::to_string(divergence) + " summed over workers): the data-parallel run stopped");
+  }
 }
 
 }  // namespace vild::rl

@@ -121,14 +121,10 @@ PpoMetrics Ppo::Update(const OnPolicyBatch& batch) {
     m.std_mean = RowMean(comm_, torch::exp(dist.log_std).mean().item<double>(), rows);
     m.mean_saturation = RowMean(comm_, nn::MeanSaturation(dist.mean), rows);
   }
-  if (parallel && ++updates_ % 20 == 0) {
+  if (parallel && ++updates_ % kAgreementCheckEvery == 0) {
     std::vector<torch::Tensor> params = policy_->parameters();
     for (const torch::Tensor& p : value_->parameters()) params.push_back(p);
-    const double divergence = ParameterDivergence(comm_, params);
-    if (divergence != 0.0) {
-      throw std::runtime_error("ppo: after update " + std::to_string(updates_) + " the workers' parameters differ (by " +
-                               std::to_string(divergence) + " summed over workers): the data-parallel run stopped");
-    }
+    CheckWorkersAgree(comm_, params, "ppo", updates_);
   }
   return m;
 }

@@ -188,14 +188,10 @@ TrpoMetrics Trpo::Update(const OnPolicyBatch& batch) {
       config_.update_threads > 1 && !parallel, [&] { m.value_loss = UpdateValue(obs, returns); },
       [&] { PolicyStep(obs, act, adv, m); });
   // Every few updates, data-parallel workers check that their parameters are still identical (issue 34).
-  if (parallel && ++updates_ % kDivergenceCheckEvery == 0) {
+  if (parallel && ++updates_ % kAgreementCheckEvery == 0) {
     std::vector<torch::Tensor> params = policy_->parameters();
     for (const torch::Tensor& p : value_->parameters()) params.push_back(p);
-    const double divergence = ParameterDivergence(comm_, params);
-    if (divergence != 0.0) {
-      throw std::runtime_error("trpo: after update " + std::to_string(updates_) + " the workers' parameters differ (by " +
-                               std::to_string(divergence) + " summed over workers): the data-parallel run stopped");
-    }
+    CheckWorkersAgree(comm_, params, "trpo", updates_);
   }
   return m;
 }

@@ -50,5 +50,10 @@ void BroadcastParameters(Collective* c, const std::vector<torch::Tensor>& params
 // Over the workers, the sum of each one's largest |difference| between its parameters and rank 0's: the same on
 // every worker, 0 exactly when all are identical (the periodic check that the workers have not drifted apart).
 double ParameterDivergence(Collective* c, const std::vector<torch::Tensor>& params);
+// The updates between the workers' parameter checks (CheckWorkersAgree) in TRPO and PPO.
+inline constexpr int64_t kAgreementCheckEvery = 20;
+// Throws std::runtime_error naming `who` and `update` when the workers' parameters are not identical (no call and
+// no check for a null or one-worker `c`).
+void CheckWorkersAgree(Collective* c, const std::vector<torch::Tensor>& params, const std::string& who, int64_t update);
 
 }  // namespace vild::rl

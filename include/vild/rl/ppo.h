@@ -81,7 +81,7 @@ class Ppo {
   std::unique_ptr<torch::optim::Adam> value_opt_;
   at::Generator gen_;
   Collective* comm_ = nullptr;
-  int64_t updates_ = 0;  // updates since construction (the workers' parameter check every 20)
+  int64_t updates_ = 0;  // updates since construction (the clock of the workers' parameter check)
 };
 
 }  // namespace vild::rl

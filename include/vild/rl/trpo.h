@@ -104,8 +104,7 @@ class Trpo {
   std::unique_ptr<torch::optim::Adam> value_opt_;
   at::Generator gen_;
   Collective* comm_ = nullptr;
-  static constexpr int64_t kDivergenceCheckEvery = 20;  // updates between the workers' parameter checks
-  int64_t updates_ = 0;                                 // updates since construction (the check's clock)
+  int64_t updates_ = 0;  // updates since construction (the clock of the workers' parameter check)
 };
 
 }  // namespace vild::rl
